@@ -1,0 +1,2 @@
+# hil/: plant nodes, scenario runner, fault injection, recording (fuzzyrl::hil).
+# Grows with issue 8.

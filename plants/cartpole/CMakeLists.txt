@@ -1,0 +1,1 @@
+# Cart-pole on Bullet: adds its sources to fuzzyrl_plants.

@@ -1,0 +1,1 @@
+# Industrial Benchmark port: adds its sources to fuzzyrl_plants.

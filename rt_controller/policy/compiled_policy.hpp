@@ -1,0 +1,75 @@
+#pragma once
+// CompiledPolicy: the flat, immutable evaluation form of a validated Policy.
+//
+// Thread contract: a CompiledPolicy is immutable after compile(); any number of
+// threads may evaluate it at once. evaluate() is real-time safe (no allocation, no
+// locks, no exceptions). compile() allocates and throws; call it off the RT thread.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "rt_controller/policy/policy.hpp"
+
+namespace fuzzyrl::policy {
+
+class CompiledPolicy {
+ public:
+  // Validates (see validate.hpp) and compiles. Throws ValidationError naming the
+  // offending field path and the reason.
+  static CompiledPolicy compile(const Policy& policy, const PlantSpec& spec);
+
+  // One state. `inputs` holds every input of the plant spec, by spec index (for the
+  // IB the 180 lagged values); `actions` receives one value per action, scaled to
+  // the action's range. Real-time safe. Preconditions (sizes) are checked by the
+  // caller once; in release builds they are not re-checked here.
+  void evaluate(std::span<const double> inputs, std::span<double> actions) const noexcept;
+
+  // The same, before tanh and scaling: the weighted average of rule outputs per
+  // rule base (what fuzzylite computes), for conformance tests.
+  void weighted_average(std::span<const double> inputs, std::span<double> averages) const noexcept;
+
+  // N states at once. `states` is row-major N x input_count() (row stride
+  // `state_stride` >= input_count()), `actions` row-major N x action_count().
+  // Agrees with evaluate() to 1e-12. No allocation when `scratch` is large enough
+  // (batch_scratch_size(n) doubles); throws std::invalid_argument otherwise.
+  std::size_t batch_scratch_size(std::size_t n) const;
+  void evaluate_batch(const double* states, std::size_t n, std::size_t state_stride,
+                      double* actions, std::span<double> scratch) const;
+  // Convenience: allocates its scratch.
+  void evaluate_batch(const double* states, std::size_t n, std::size_t state_stride,
+                      double* actions) const;
+
+  std::size_t input_count() const { return input_count_; }
+  std::size_t action_count() const { return bases_.size(); }
+  std::uint64_t version() const { return version_; }
+  int complexity() const { return complexity_; }
+  // Largest lag any input reads (0 for cart-pole), so a history window knows its depth.
+  int max_lag() const { return max_lag_; }
+  // Spec indices of the inputs the policy reads, sorted and unique.
+  const std::vector<int>& used_inputs() const { return used_inputs_; }
+
+ private:
+  // A rule base: rules [rule_begin, rule_end) of the rule arrays.
+  struct Base {
+    double alpha;
+    double scale;   // (high - low) / 2
+    double offset;  // (high + low) / 2
+    std::uint32_t rule_begin;
+    std::uint32_t rule_end;
+  };
+  // Rule r uses dimensions [dim_begin[r], dim_begin[r + 1]) of the dimension arrays.
+  std::vector<Base> bases_;
+  std::vector<std::uint32_t> dim_begin_;
+  std::vector<double> rule_output_;
+  std::vector<std::uint32_t> dim_input_;    // spec index
+  std::vector<double> dim_center_;
+  std::vector<double> dim_inv_two_sigma2_;  // 1 / (2 sigma^2)
+  std::vector<int> used_inputs_;
+  std::size_t input_count_ = 0;
+  std::uint64_t version_ = 0;
+  int complexity_ = 0;
+  int max_lag_ = 0;
+};
+
+}  // namespace fuzzyrl::policy

@@ -1,0 +1,38 @@
+#pragma once
+// The `fuzzyrl` command line: each subcommand lives in its own cmd_*.cpp file and
+// registers itself here, so areas add commands without touching a shared list.
+//
+// Conventions for every subcommand:
+//  - figures go to stdout; with --json exactly one JSON object and nothing else;
+//  - progress and diagnostics go to stderr;
+//  - bad input throws UserError (exit 2, "fuzzyrl <cmd>: error: ..."); a failed
+//    check (e.g. a replay mismatch) returns exit code 1 via set_exit_code().
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace fuzzyrl::cli {
+
+// An error in what the user gave us: a file, an option, a value.
+class UserError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Adds one subcommand (with its options and callback) to the top-level app.
+// Options are bound to state held by shared_ptr captured in the callback (CLI11
+// 2.1: add_flag("--json", *flag, "help") with a bool, not the 2-string overload).
+using CommandSetup = std::function<void(CLI::App& app)>;
+
+// Registers a setup function; used through a static Registrar in each cmd_*.cpp.
+struct Registrar {
+  Registrar(const char* name, CommandSetup setup);
+};
+
+// The process exit code a command wants (0 by default).
+void set_exit_code(int code);
+int exit_code();
+
+}  // namespace fuzzyrl::cli
