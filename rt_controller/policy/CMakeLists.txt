@@ -1,0 +1,1 @@
+# fuzzyrl::policy: fuzzy policy description, validation, compiled evaluation, files.
