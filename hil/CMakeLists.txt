@@ -1,2 +1,25 @@
 # hil/: plant nodes, scenario runner, fault injection, recording (fuzzyrl::hil).
-# Grows with issue 8.
+# Depends on plants (the dynamics) and idl (the DDS types); on the policy runtime and
+# the controller library (observation window, policy <-> DDS conversion) for the
+# in-process reference rollout and for publishing policies.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HIL_TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+
+add_library(fuzzyrl_hil STATIC
+  episodes.cpp
+  fault_injector.cpp
+  plant_node.cpp
+  process.cpp
+  recorder.cpp
+  rollout.cpp
+  runner.cpp
+  scenario.cpp)
+add_library(fuzzyrl::hil ALIAS fuzzyrl_hil)
+fuzzyrl_warnings(fuzzyrl_hil)
+target_include_directories(fuzzyrl_hil PUBLIC ${PROJECT_SOURCE_DIR})
+# PUBLIC: the headers use the generated DDS types, policies and nlohmann::json summaries.
+target_link_libraries(fuzzyrl_hil
+  PUBLIC fuzzyrl::plants fuzzyrl::idl fuzzyrl::policy fuzzyrl::controller nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE PkgConfig::HIL_TOMLPP)
+# The plot script lives in the source tree (tools/plots/hil_plots.py).
+target_compile_definitions(fuzzyrl_hil PRIVATE FUZZYRL_HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

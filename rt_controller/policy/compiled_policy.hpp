@@ -26,13 +26,19 @@ class CompiledPolicy {
   void evaluate(std::span<const double> inputs, std::span<double> actions) const noexcept;
 
   // The same, before tanh and scaling: the weighted average of rule outputs per
-  // rule base (what fuzzylite computes), for conformance tests.
+  // rule base (what fuzzylite computes), for conformance tests. Real-time safe.
+  // When every activation of a rule base underflows (far from all centres) the
+  // average is computed relative to the most active rule instead of 0/0; NaN inputs
+  // give NaN.
   void weighted_average(std::span<const double> inputs, std::span<double> averages) const noexcept;
 
   // N states at once. `states` is row-major N x input_count() (row stride
   // `state_stride` >= input_count()), `actions` row-major N x action_count().
   // Agrees with evaluate() to 1e-12. No allocation when `scratch` is large enough
   // (batch_scratch_size(n) doubles); throws std::invalid_argument otherwise.
+  // Blocks of 64 states are transposed into columns so that each rule's exponent sum
+  // and its exp (an inline polynomial, a few ulp from std::exp) vectorise.
+  // Thread-safe (const); real-time safe with a caller-owned scratch of the right size.
   std::size_t batch_scratch_size(std::size_t n) const;
   void evaluate_batch(const double* states, std::size_t n, std::size_t state_stride,
                       double* actions, std::span<double> scratch) const;
@@ -66,10 +72,25 @@ class CompiledPolicy {
   std::vector<double> dim_center_;
   std::vector<double> dim_inv_two_sigma2_;  // 1 / (2 sigma^2)
   std::vector<int> used_inputs_;
+  // Batch path: dimension d reads column dim_column_[d] of the block transposed into
+  // scratch (one column per used input), so the inner loops run over contiguous states.
+  std::vector<std::uint32_t> dim_column_;
   std::size_t input_count_ = 0;
   std::uint64_t version_ = 0;
   int complexity_ = 0;
   int max_lag_ = 0;
+
+  // States per block of the batch path: small enough for the block to stay in L1.
+  static constexpr std::size_t kBlock = 64;
+  // Rule-base b's weighted average for one state (with the underflow fallback).
+  double base_average(std::size_t b, const double* inputs) const noexcept;
+  // The same computed relative to the most active rule, when every activation underflows.
+  double shifted_average(std::size_t b, const double* inputs) const noexcept;
+  // Exponent sum of rule r: sum over its dimensions of (x - c)^2 / (2 sigma^2).
+  double rule_exponent(std::size_t r, const double* inputs) const noexcept;
+  // One block of at most kBlock states of the batch path.
+  void evaluate_block(const double* states, std::size_t m, std::size_t state_stride, double* actions,
+                      double* scratch) const noexcept;
 };
 
 }  // namespace fuzzyrl::policy

@@ -1,0 +1,37 @@
+#include "rt_controller/controller/policy_intake.hpp"
+
+#include <exception>
+
+#include "rt_controller/policy/validate.hpp"
+
+namespace fuzzyrl::controller {
+
+std::variant<std::unique_ptr<ActivePolicy>, Rejection> PolicyIntake::admit(const policy::Policy& p,
+                                                                           std::int64_t now_ns) {
+  const auto reject = [&](std::string reason) { return Rejection{p.version, std::move(reason)}; };
+  // Plant first: validating against the wrong spec would give a misleading reason.
+  if (p.plant != spec_.name) {
+    return reject("plant: policy is for '" + p.plant + "', this controller runs '" + spec_.name + "'");
+  }
+  if (p.version <= highest_) {
+    return reject("version: " + std::to_string(p.version) + " is not newer than " + std::to_string(highest_));
+  }
+  if (auto error = policy::validation_error(p, spec_)) return reject(*error);
+  auto active = std::make_unique<ActivePolicy>();
+  try {
+    active->compiled = policy::CompiledPolicy::compile(p, spec_);
+  } catch (const std::exception& e) {
+    return reject(std::string("compile: ") + e.what());
+  }
+  const int lag = active->compiled.max_lag();
+  if (lag < 0 || static_cast<std::size_t>(lag) >= window_depth_) {
+    return reject("inputs: the policy reads lag " + std::to_string(lag) + ", the history window holds " +
+                  std::to_string(window_depth_) + " steps (lags 0.." + std::to_string(window_depth_ - 1) + ")");
+  }
+  active->version = p.version;
+  active->offered_ns = now_ns;
+  highest_ = p.version;
+  return active;
+}
+
+}  // namespace fuzzyrl::controller

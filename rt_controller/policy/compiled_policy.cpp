@@ -1,0 +1,246 @@
+// CompiledPolicy: flat arrays, input names resolved once, evaluation without allocation.
+#include "rt_controller/policy/compiled_policy.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "rt_controller/policy/validate.hpp"
+
+namespace fuzzyrl::policy {
+namespace {
+
+// Below this sum of activations the plain weighted average loses precision to
+// subnormals (or is 0/0): switch to the form relative to the most active rule.
+constexpr double kMinActivationSum = 1e-290;
+
+// The rule base of `policy` for `action` (validation guarantees exactly one).
+const RuleBase& base_for(const Policy& policy, const std::string& action) {
+  for (const RuleBase& base : policy.rule_bases) {
+    if (base.action == action) return base;
+  }
+  throw std::logic_error("validated policy has no rule base for '" + action + "'");
+}
+
+// exp(x) for x <= 0 written so that the compiler vectorises loops calling it (libm's exp
+// is an opaque scalar call): range reduction x = n ln2 + r, |r| <= ln2 / 2, a degree-13
+// Taylor polynomial (truncation < 2e-16 relative), 2^n built in the exponent bits. Below
+// -708 it returns exp(-708) ~ 3e-308 instead of a subnormal: such activations are
+// negligible next to any other, and a block whose sum is that small takes the exact
+// fallback. NaN stays NaN. Agrees with std::exp to a few ulp.
+inline double exp_nonpositive(double x) {
+  constexpr double kLog2e = 1.4426950408889634;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01;  // ln 2 split for exact n * ln2
+  constexpr double kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kShift = 0x1.8p52;  // adding it rounds to an integer kept in the low bits
+  const double xc = x < -708.0 ? -708.0 : x;
+  const double shifted = xc * kLog2e + kShift;
+  const double n = shifted - kShift;
+  const double r = (xc - n * kLn2Hi) - n * kLn2Lo;
+  double p = 1.0 / 6227020800.0;  // 1/13!
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  // n sits in the low mantissa bits of `shifted`; move n + 1023 into the exponent field
+  // (unsigned arithmetic: wraps modulo 2^64 for negative n, no signed overflow).
+  const std::uint64_t n_bits = std::bit_cast<std::uint64_t>(shifted) - std::bit_cast<std::uint64_t>(kShift);
+  const double two_n = std::bit_cast<double>((n_bits + 1023u) << 52);
+  const double result = p * two_n;
+  return x == x ? result : x;
+}
+
+// tanh through exp_nonpositive: tanh|y| = (1 - t) / (1 + t), t = exp(-2|y|), which never
+// overflows; absolute error ~1e-16.
+inline double tanh_vectorisable(double y) {
+  const double t = exp_nonpositive(-2.0 * std::fabs(y));
+  return std::copysign((1.0 - t) / (1.0 + t), y);
+}
+
+}  // namespace
+
+CompiledPolicy CompiledPolicy::compile(const Policy& policy, const PlantSpec& spec) {
+  validate(policy, spec);
+  CompiledPolicy out;
+  out.input_count_ = spec.inputs.size();
+  out.version_ = policy.version;
+  out.complexity_ = ::fuzzyrl::policy::complexity(policy);
+  const std::size_t inputs_per_step = spec.inputs.size() / static_cast<std::size_t>(std::max(spec.history, 1));
+
+  // Rule bases in the plant's action order, so actions[a] is spec.actions[a].
+  out.dim_begin_.push_back(0);
+  for (const ActionSpec& action : spec.actions) {
+    const RuleBase& base = base_for(policy, action.name);
+    Base flat{};
+    flat.alpha = base.alpha;
+    flat.scale = (action.high - action.low) / 2.0;
+    flat.offset = (action.high + action.low) / 2.0;
+    flat.rule_begin = static_cast<std::uint32_t>(out.rule_output_.size());
+    for (const Rule& rule : base.rules) {
+      out.rule_output_.push_back(rule.output);
+      for (const Membership& dim : rule.dims) {
+        const int index = spec.input_index(dim.input);
+        out.dim_input_.push_back(static_cast<std::uint32_t>(index));
+        out.dim_center_.push_back(dim.center);
+        out.dim_inv_two_sigma2_.push_back(1.0 / (2.0 * dim.sigma * dim.sigma));
+        out.used_inputs_.push_back(index);
+        out.max_lag_ = std::max(out.max_lag_, static_cast<int>(static_cast<std::size_t>(index) / inputs_per_step));
+      }
+      out.dim_begin_.push_back(static_cast<std::uint32_t>(out.dim_input_.size()));
+    }
+    flat.rule_end = static_cast<std::uint32_t>(out.rule_output_.size());
+    out.bases_.push_back(flat);
+  }
+
+  std::sort(out.used_inputs_.begin(), out.used_inputs_.end());
+  out.used_inputs_.erase(std::unique(out.used_inputs_.begin(), out.used_inputs_.end()), out.used_inputs_.end());
+  out.dim_column_.reserve(out.dim_input_.size());
+  for (std::uint32_t input : out.dim_input_) {
+    const auto it = std::lower_bound(out.used_inputs_.begin(), out.used_inputs_.end(), static_cast<int>(input));
+    out.dim_column_.push_back(static_cast<std::uint32_t>(it - out.used_inputs_.begin()));
+  }
+  return out;
+}
+
+double CompiledPolicy::rule_exponent(std::size_t r, const double* inputs) const noexcept {
+  double sum = 0.0;
+  for (std::uint32_t d = dim_begin_[r]; d < dim_begin_[r + 1]; ++d) {
+    const double t = inputs[dim_input_[d]] - dim_center_[d];
+    sum += t * t * dim_inv_two_sigma2_[d];
+  }
+  return sum;
+}
+
+double CompiledPolicy::base_average(std::size_t b, const double* inputs) const noexcept {
+  const Base& base = bases_[b];
+  double num = 0.0;
+  double den = 0.0;
+  for (std::uint32_t r = base.rule_begin; r < base.rule_end; ++r) {
+    const double m = std::exp(-rule_exponent(r, inputs));
+    num += m * rule_output_[r];
+    den += m;
+  }
+  if (den >= kMinActivationSum) return num / den;
+  return shifted_average(b, inputs);
+}
+
+// sum m_i o_i / sum m_i is unchanged when every m_i is divided by the largest one, so
+// compute w_i = exp(e_min - e_i): the most active rule weighs 1 and nothing underflows
+// to 0/0. Also reached with NaN inputs, which then give NaN.
+double CompiledPolicy::shifted_average(std::size_t b, const double* inputs) const noexcept {
+  const Base& base = bases_[b];
+  double e_min = INFINITY;
+  for (std::uint32_t r = base.rule_begin; r < base.rule_end; ++r) e_min = std::min(e_min, rule_exponent(r, inputs));
+  double num = 0.0;
+  double den = 0.0;
+  for (std::uint32_t r = base.rule_begin; r < base.rule_end; ++r) {
+    const double e = rule_exponent(r, inputs);
+    // e == e_min also covers every rule infinitely far away (inf - inf would be NaN).
+    const double w = e == e_min ? 1.0 : std::exp(e_min - e);
+    num += w * rule_output_[r];
+    den += w;
+  }
+  return num / den;
+}
+
+void CompiledPolicy::weighted_average(std::span<const double> inputs, std::span<double> averages) const noexcept {
+  for (std::size_t b = 0; b < bases_.size(); ++b) averages[b] = base_average(b, inputs.data());
+}
+
+void CompiledPolicy::evaluate(std::span<const double> inputs, std::span<double> actions) const noexcept {
+  for (std::size_t b = 0; b < bases_.size(); ++b) {
+    const Base& base = bases_[b];
+    actions[b] = base.offset + base.scale * std::tanh(base.alpha * base_average(b, inputs.data()));
+  }
+}
+
+std::size_t CompiledPolicy::batch_scratch_size(std::size_t n) const {
+  // Per block: one column per used input, then exponent, numerator, denominator.
+  return (used_inputs_.size() + 3) * std::min(n, kBlock);
+}
+
+void CompiledPolicy::evaluate_batch(const double* states, std::size_t n, std::size_t state_stride, double* actions,
+                                    std::span<double> scratch) const {
+  if (state_stride < input_count_) {
+    throw std::invalid_argument("evaluate_batch: state_stride " + std::to_string(state_stride) +
+                                " is below the plant's input count " + std::to_string(input_count_));
+  }
+  if (scratch.size() < batch_scratch_size(n)) {
+    throw std::invalid_argument("evaluate_batch: scratch holds " + std::to_string(scratch.size()) +
+                                " doubles, needs batch_scratch_size(" + std::to_string(n) +
+                                ") = " + std::to_string(batch_scratch_size(n)));
+  }
+  for (std::size_t start = 0; start < n; start += kBlock) {
+    const std::size_t m = std::min(kBlock, n - start);
+    evaluate_block(states + start * state_stride, m, state_stride, actions + start * bases_.size(), scratch.data());
+  }
+}
+
+void CompiledPolicy::evaluate_batch(const double* states, std::size_t n, std::size_t state_stride,
+                                    double* actions) const {
+  std::vector<double> scratch(batch_scratch_size(n));
+  evaluate_batch(states, n, state_stride, actions, scratch);
+}
+
+// Structure of arrays over the block: transpose the used inputs into columns, then per
+// rule accumulate the exponent sum over all m states (contiguous, vectorisable) and take
+// one exp per state and rule. Same operation order as the single-state path.
+void CompiledPolicy::evaluate_block(const double* states, std::size_t m, std::size_t state_stride, double* actions,
+                                    double* scratch) const noexcept {
+  const std::size_t columns = used_inputs_.size();
+  double* cols = scratch;
+  double* expo = cols + columns * m;
+  double* num = expo + m;
+  double* den = num + m;
+  for (std::size_t u = 0; u < columns; ++u) {
+    const auto input = static_cast<std::size_t>(used_inputs_[u]);
+    double* col = cols + u * m;
+    for (std::size_t i = 0; i < m; ++i) col[i] = states[i * state_stride + input];
+  }
+
+  const std::size_t action_count = bases_.size();
+  for (std::size_t b = 0; b < action_count; ++b) {
+    const Base& base = bases_[b];
+    std::fill(num, num + m, 0.0);
+    std::fill(den, den + m, 0.0);
+    for (std::uint32_t r = base.rule_begin; r < base.rule_end; ++r) {
+      std::fill(expo, expo + m, 0.0);
+      for (std::uint32_t d = dim_begin_[r]; d < dim_begin_[r + 1]; ++d) {
+        const double* col = cols + dim_column_[d] * m;
+        const double c = dim_center_[d];
+        const double k = dim_inv_two_sigma2_[d];
+        for (std::size_t i = 0; i < m; ++i) {
+          const double t = col[i] - c;
+          expo[i] += t * t * k;
+        }
+      }
+      const double o = rule_output_[r];
+      for (std::size_t i = 0; i < m; ++i) {
+        const double w = exp_nonpositive(-expo[i]);
+        num[i] += w * o;
+        den[i] += w;
+      }
+    }
+    // Averages in place of the numerators; the rare underflowed (or NaN) state takes the
+    // exact scalar fallback in a separate pass so that the main loops stay vectorised.
+    for (std::size_t i = 0; i < m; ++i) num[i] = num[i] / den[i];
+    for (std::size_t i = 0; i < m; ++i) {
+      if (!(den[i] >= kMinActivationSum)) num[i] = shifted_average(b, states + i * state_stride);
+    }
+    for (std::size_t i = 0; i < m; ++i) expo[i] = base.offset + base.scale * tanh_vectorisable(base.alpha * num[i]);
+    for (std::size_t i = 0; i < m; ++i) actions[i * action_count + b] = expo[i];
+  }
+}
+
+}  // namespace fuzzyrl::policy

@@ -1,0 +1,168 @@
+// The real-time path never allocates: global operator new/delete are replaced to
+// count calls while the cycle runs (the Drake limit-malloc idea). 10,000 cycles after
+// warm-up, with new observations, policy swaps and HOLD/RUNNING transitions.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "rt_controller/controller/controller_core.hpp"
+#include "rt_controller/controller/rt_thread.hpp"
+#include "rt_controller/policy/random_policy.hpp"
+#include "tests/controller/test_util.hpp"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+std::atomic<long> g_frees{0};
+
+void* counted_alloc(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void counted_free(void* p) noexcept {
+  if (p != nullptr && g_counting.load(std::memory_order_relaxed)) g_frees.fetch_add(1, std::memory_order_relaxed);
+  std::free(p);
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_alloc(n); }
+void* operator new[](std::size_t n) { return counted_alloc(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void operator delete(void* p) noexcept { counted_free(p); }
+void operator delete[](void* p) noexcept { counted_free(p); }
+void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
+
+namespace fuzzyrl::controller {
+namespace {
+
+struct Guard {
+  Guard() {
+    g_allocations = 0;
+    g_frees = 0;
+    g_counting = true;
+  }
+  ~Guard() { g_counting = false; }
+};
+
+TEST(ControllerAlloc, CounterSeesAllocations) {
+  // The counter itself works: an allocation under the guard is seen.
+  long seen = 0;
+  {
+    Guard g;
+    auto* v = new std::vector<int>(10);
+    delete v;
+    seen = g_allocations.load();
+  }
+  EXPECT_GE(seen, 2);
+}
+
+void run_cycles(const CoreOptions& options, std::vector<policy::Policy> policies,
+                const std::function<ObservationSample(std::uint64_t)>& make_obs) {
+  ControllerCore core(options);
+  // Compiled before counting: building a policy allocates, swapping it in must not.
+  std::vector<std::unique_ptr<ActivePolicy>> ready;
+  for (const auto& p : policies) ready.push_back(test::make_active(p));
+  std::size_t next_policy = 0;
+  core.slot().offer(std::move(ready[next_policy++]));
+  std::int64_t t = 0;
+  ActionSample a;
+  auto step = [&](std::uint64_t i, bool counted) {
+    // Every third cycle a new observation; every 500 a swap; a gap of 20 cycles
+    // without data every 2000 (HOLD and back).
+    const bool gap = (i % 2000) >= 1980;
+    if (!gap && i % 3 == 0) core.write_observation(make_obs(i / 3 + 1));
+    if (i % 500 == 250 && next_policy < ready.size()) core.slot().offer(std::move(ready[next_policy++]));
+    if (counted) g_counting = true;
+    core.cycle(t += options.period_ns);
+    g_counting = false;
+    while (core.pop_action(a)) {
+    }
+    core.slot().collect();
+  };
+  for (std::uint64_t i = 0; i < 1000; ++i) step(i, false);  // warm-up
+  g_allocations = 0;
+  g_frees = 0;
+  for (std::uint64_t i = 1000; i < 11000; ++i) step(i, true);
+  EXPECT_EQ(g_allocations.load(), 0) << "allocations in 10,000 cycles";
+  EXPECT_EQ(g_frees.load(), 0) << "frees in 10,000 cycles";
+  EXPECT_GE(core.counters().swaps.load(), 10u) << "swaps happened while counting";
+  EXPECT_GE(core.counters().hold_entries.load(), 3u) << "HOLD was entered while counting";
+}
+
+TEST(ControllerAlloc, CartpoleCyclesAllocateNothing) {
+  std::vector<policy::Policy> policies;
+  for (std::uint64_t v = 1; v <= 30; ++v) policies.push_back(test::random_cartpole(v, v));
+  run_cycles(test::cartpole_options(), policies, [](std::uint64_t s) { return test::cartpole_obs(s); });
+}
+
+TEST(ControllerAlloc, IbCyclesWithFullWindowAllocateNothing) {
+  CoreOptions o;
+  o.spec = &policy::ib_spec();
+  o.observation_values = 6;
+  o.period_ns = 1'000'000;
+  o.watchdog_periods = 10;
+  std::vector<policy::Policy> policies;
+  for (std::uint64_t v = 1; v <= 30; ++v) {
+    policy::RandomPolicyOptions ro;
+    ro.version = v;
+    ro.rules_per_base = 4;
+    ro.inputs_per_rule = 12;  // drawn from all 180 lagged inputs
+    policies.push_back(policy::random_policy(policy::ib_spec(), v, ro));
+  }
+  run_cycles(o, policies, [](std::uint64_t s) {
+    ObservationSample obs;
+    obs.seq = s;
+    obs.n_values = 6;
+    obs.valid = true;
+    for (std::size_t j = 0; j < 6; ++j) obs.values[j] = 10.0 * static_cast<double>(j) + 0.01 * static_cast<double>(s % 100);
+    return obs;
+  });
+}
+
+TEST(ControllerAlloc, PeriodicLoopAllocatesNothing) {
+  ControllerCore core(test::cartpole_options(100'000));
+  core.slot().offer(test::make_active(test::random_cartpole(1, 1)));
+  PeriodicLoop loop(100'000);  // 10 kHz, 300 cycles of the real loop
+  std::atomic<bool> stop{false};
+  std::uint64_t n = 0;
+  loop.run(stop, [&](std::int64_t, std::int64_t wake) { core.cycle(wake); }, 50);  // warm-up
+  {
+    Guard g;
+    loop.run(
+        stop,
+        [&](std::int64_t, std::int64_t wake) {
+          if (++n % 2 == 0) core.write_observation(test::cartpole_obs(n));
+          core.cycle(wake);
+        },
+        300);
+    g_counting = false;
+    EXPECT_EQ(g_allocations.load(), 0);
+  }
+  EXPECT_EQ(loop.cycles(), 350u);
+}
+
+}  // namespace
+}  // namespace fuzzyrl::controller
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}

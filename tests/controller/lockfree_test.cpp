@@ -1,0 +1,170 @@
+// Lock-free pieces: SPSC ring, latest-value triple buffer, policy slot, window, histogram.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+#include "rt_controller/controller/histogram.hpp"
+#include "rt_controller/controller/latest_value.hpp"
+#include "rt_controller/controller/observation_window.hpp"
+#include "rt_controller/controller/policy_slot.hpp"
+#include "rt_controller/controller/spsc_ring.hpp"
+
+namespace fuzzyrl::controller {
+namespace {
+
+TEST(ControllerSpscRing, FifoOrderAndFullEmpty) {
+  SpscRing<int, 4> ring;
+  int v = 0;
+  EXPECT_FALSE(ring.try_pop(v));
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(ring.try_push(i));
+  EXPECT_TRUE(ring.full());
+  EXPECT_FALSE(ring.try_push(99));
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(ring.try_pop(v));
+    EXPECT_EQ(v, i);
+  }
+  EXPECT_TRUE(ring.empty());
+}
+
+TEST(ControllerSpscRing, TwoThreadsLoseAndReorderNothing) {
+  SpscRing<std::uint64_t, 64> ring;
+  constexpr std::uint64_t kN = 200'000;
+  std::thread producer([&] {
+    for (std::uint64_t i = 0; i < kN; ++i) {
+      while (!ring.try_push(i)) std::this_thread::yield();
+    }
+  });
+  std::uint64_t expected = 0, v = 0;
+  while (expected < kN) {
+    if (ring.try_pop(v)) {
+      ASSERT_EQ(v, expected);
+      ++expected;
+    } else {
+      std::this_thread::yield();
+    }
+  }
+  producer.join();
+}
+
+struct Wide {
+  std::uint64_t a = 0, b = 0, c = 0, d = 0;
+};
+
+TEST(ControllerLatestValue, ReaderSeesNewestAndNewFlag) {
+  LatestValue<int> lv(0);
+  bool fresh = true;
+  EXPECT_EQ(lv.read_latest(&fresh), 0);
+  EXPECT_FALSE(fresh);
+  lv.write(1);
+  lv.write(2);
+  EXPECT_EQ(lv.read_latest(&fresh), 2);
+  EXPECT_TRUE(fresh);
+  EXPECT_EQ(lv.read_latest(&fresh), 2);
+  EXPECT_FALSE(fresh);
+}
+
+TEST(ControllerLatestValue, NeverTornAndNeverOlderUnderConcurrency) {
+  LatestValue<Wide> lv;
+  std::atomic<bool> done{false};
+  constexpr std::uint64_t kN = 200'000;
+  std::thread writer([&] {
+    for (std::uint64_t i = 1; i <= kN; ++i) lv.write(Wide{i, i, i, i});
+    done = true;
+  });
+  std::uint64_t last = 0;
+  while (true) {
+    const bool finished = done.load();
+    const Wide& w = lv.read_latest();
+    ASSERT_TRUE(w.a == w.b && w.b == w.c && w.c == w.d) << "torn value";
+    ASSERT_GE(w.a, last) << "went back in time";
+    last = w.a;
+    if (finished && last == kN) break;
+    if (finished && lv.read_latest().a == kN) break;
+  }
+  writer.join();
+}
+
+struct Counted {
+  explicit Counted(int v, std::atomic<int>* live) : value(v), live_(live) { ++*live_; }
+  ~Counted() { --*live_; }
+  int value;
+  std::atomic<int>* live_;
+};
+
+TEST(ControllerPolicySlot, TakeUpRetireCollectAndReplaceUntaken) {
+  std::atomic<int> live{0};
+  {
+    PolicySlot<Counted> slot;
+    EXPECT_EQ(slot.active(), nullptr);
+    EXPECT_FALSE(slot.take_up());
+    EXPECT_EQ(slot.offer(std::make_unique<Counted>(1, &live)), nullptr);
+    // Offered again before the RT side took it: the untaken one comes back.
+    auto displaced = slot.offer(std::make_unique<Counted>(2, &live));
+    ASSERT_NE(displaced, nullptr);
+    EXPECT_EQ(displaced->value, 1);
+    displaced.reset();
+    EXPECT_TRUE(slot.take_up());
+    EXPECT_EQ(slot.active()->value, 2);
+    slot.offer(std::make_unique<Counted>(3, &live));
+    EXPECT_TRUE(slot.take_up());
+    EXPECT_EQ(slot.active()->value, 3);
+    EXPECT_EQ(live.load(), 2);  // active 3 + retired 2, not freed by the RT side
+    EXPECT_EQ(slot.collect(), 1u);
+    EXPECT_EQ(live.load(), 1);
+    slot.offer(std::make_unique<Counted>(4, &live));
+  }
+  EXPECT_EQ(live.load(), 0) << "destructor frees active, pending and retired";
+}
+
+TEST(ControllerPolicySlot, FullRetireRingDefersTheSwapInsteadOfFreeing) {
+  std::atomic<int> live{0};
+  PolicySlot<Counted> slot;
+  int next = 0;
+  slot.offer(std::make_unique<Counted>(next++, &live));
+  ASSERT_TRUE(slot.take_up());
+  for (std::size_t i = 0; i < PolicySlot<Counted>::kRetireCapacity; ++i) {
+    slot.offer(std::make_unique<Counted>(next++, &live));
+    ASSERT_TRUE(slot.take_up());
+  }
+  slot.offer(std::make_unique<Counted>(next++, &live));
+  EXPECT_FALSE(slot.take_up()) << "retire ring full: the swap must wait";
+  EXPECT_EQ(slot.collect(), PolicySlot<Counted>::kRetireCapacity);
+  EXPECT_TRUE(slot.take_up());
+  EXPECT_EQ(slot.active()->value, next - 1);
+}
+
+TEST(ControllerObservationWindow, LagLayoutAndRepeatOldest) {
+  ObservationWindow w(2, 3, 6);
+  const double a[2] = {1, 2}, b[2] = {3, 4}, c[2] = {5, 6}, d[2] = {7, 8};
+  w.push(a);
+  EXPECT_EQ(std::vector<double>(w.inputs().begin(), w.inputs().end()), (std::vector<double>{1, 2, 1, 2, 1, 2}));
+  w.push(b);
+  EXPECT_EQ(std::vector<double>(w.inputs().begin(), w.inputs().end()), (std::vector<double>{3, 4, 1, 2, 1, 2}));
+  w.push(c);
+  w.push(d);
+  EXPECT_EQ(std::vector<double>(w.inputs().begin(), w.inputs().end()), (std::vector<double>{7, 8, 5, 6, 3, 4}));
+  w.reset();
+  EXPECT_EQ(w.filled(), 0u);
+  w.push(a);
+  EXPECT_EQ(std::vector<double>(w.inputs().begin(), w.inputs().end()), (std::vector<double>{1, 2, 1, 2, 1, 2}));
+  EXPECT_THROW(ObservationWindow(6, 30, 179), std::invalid_argument);
+}
+
+TEST(ControllerHistogram, QuantilesWithinBucketError) {
+  Histogram h;
+  EXPECT_EQ(h.quantile(0.5), 0u);
+  for (int i = 1; i <= 10000; ++i) h.add(i * 1000);  // 1 us .. 10 ms
+  EXPECT_EQ(h.count(), 10000u);
+  EXPECT_EQ(h.max(), 10'000'000u);
+  EXPECT_NEAR(static_cast<double>(h.quantile(0.5)), 5e6, 5e6 * 0.07);
+  EXPECT_NEAR(static_cast<double>(h.quantile(0.99)), 9.9e6, 9.9e6 * 0.07);
+  EXPECT_EQ(h.quantile(1.0), 10'000'000u);
+  h.add(-5);  // negative lateness counts as 0
+  EXPECT_EQ(h.quantile(0.0), 0u);
+}
+
+}  // namespace
+}  // namespace fuzzyrl::controller

@@ -1,0 +1,357 @@
+// Integration: the real fuzzyrl-controller process over real Fast DDS. The test is
+// the plant, the trainer and the monitor: it publishes observations and policies
+// and reads actions and status. Own domain id per test, every wait bounded, the
+// process killed at the end whatever happens.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "idl/dds_participant.hpp"
+#include "idl/fuzzyrl.h"
+#include "idl/fuzzyrlPubSubTypes.h"
+#include "idl/topics.hpp"
+#include "rt_controller/controller/dds_qos.hpp"
+#include "rt_controller/controller/policy_msg.hpp"
+#include "tests/controller/test_util.hpp"
+
+extern char** environ;
+
+namespace fuzzyrl::controller {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / ("fuzzyrl_controller_" + name + "_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// A child process, killed (SIGKILL) in the destructor if it is still running.
+class Child {
+ public:
+  Child(std::vector<std::string> args, const std::filesystem::path& stderr_file) : stderr_file_(stderr_file) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  ~Child() {
+    if (pid_ > 0 && !exited_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  bool started() const { return pid_ > 0; }
+  void signal(int sig) const { kill(pid_, sig); }
+  // Exit code, or -1 if it did not exit within `timeout` (or died by a signal: -2).
+  int wait(milliseconds timeout) {
+    const auto until = Clock::now() + timeout;
+    while (Clock::now() < until) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        exited_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
+      }
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    return -1;
+  }
+  std::string stderr_text() const {
+    std::ifstream in(stderr_file_);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  std::filesystem::path stderr_file_;
+};
+
+bool wait_until(const std::function<bool()>& done, milliseconds timeout) {
+  const auto until = Clock::now() + timeout;
+  while (Clock::now() < until) {
+    if (done()) return true;
+    std::this_thread::sleep_for(milliseconds(2));
+  }
+  return done();
+}
+
+// The test's side of the DDS contract.
+struct TestPeer {
+  fdds::TypeSupport obs_type{new msg::ObservationPubSubType()};
+  fdds::TypeSupport action_type{new msg::ActionPubSubType()};
+  fdds::TypeSupport policy_type{new msg::PolicyPubSubType()};
+  fdds::TypeSupport status_type{new msg::ControllerStatusPubSubType()};
+  dds::ParticipantPtr participant;
+  fdds::DataWriter* obs_writer = nullptr;
+  fdds::DataWriter* policy_writer = nullptr;
+  fdds::DataReader* action_reader = nullptr;
+  fdds::DataReader* status_reader = nullptr;
+
+  explicit TestPeer(int domain) {
+    participant = dds::make_participant(domain, "controller_process_test");
+    auto* p = participant.get();
+    for (auto* t : {&obs_type, &action_type, &policy_type, &status_type}) t->register_type(p);
+    auto* obs_topic = p->create_topic(dds::observation_topic("cartpole"), obs_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    auto* action_topic = p->create_topic(dds::action_topic("cartpole"), action_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    auto* policy_topic = p->create_topic(dds::kPolicyTopic, policy_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    auto* status_topic = p->create_topic(dds::kControllerStatusTopic, status_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    auto* pub = p->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    auto* sub = p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    fdds::DataWriterQos oq = fdds::DATAWRITER_QOS_DEFAULT;
+    oq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;  // lockstep-style plant writer
+    obs_writer = pub->create_datawriter(obs_topic, oq);
+    policy_writer = pub->create_datawriter(policy_topic, policy_writer_qos());
+    fdds::DataReaderQos aq = fdds::DATAREADER_QOS_DEFAULT;
+    aq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    aq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    action_reader = sub->create_datareader(action_topic, aq);
+    status_reader = sub->create_datareader(status_topic, status_reader_qos());
+  }
+
+  bool matched() const {
+    fdds::PublicationMatchedStatus ps;
+    fdds::SubscriptionMatchedStatus ss;
+    obs_writer->get_publication_matched_status(ps);
+    if (ps.current_count == 0) return false;
+    policy_writer->get_publication_matched_status(ps);
+    if (ps.current_count == 0) return false;
+    action_reader->get_subscription_matched_status(ss);
+    if (ss.current_count == 0) return false;
+    status_reader->get_subscription_matched_status(ss);
+    return ss.current_count > 0;
+  }
+
+  void observe(std::uint64_t seq, std::uint32_t n_values = 4, double nan_at = -1) {
+    const auto s = test::cartpole_obs(seq);
+    msg::Observation m;
+    m.plant(msg::kPlantCartpole);
+    m.seq(seq);
+    m.n_values(n_values);
+    for (std::size_t i = 0; i < 4; ++i) m.values()[i] = s.values[i];
+    if (nan_at >= 0) m.values()[static_cast<std::size_t>(nan_at)] = std::numeric_limits<double>::quiet_NaN();
+    obs_writer->write(&m);
+  }
+
+  void publish(const policy::Policy& p) {
+    auto m = to_msg(p);
+    policy_writer->write(&m);
+  }
+
+  std::vector<msg::Action> actions() {
+    std::vector<msg::Action> out;
+    msg::Action a;
+    fdds::SampleInfo info;
+    while (action_reader->take_next_sample(&a, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) out.push_back(a);
+    }
+    return out;
+  }
+
+  // The newest status sample seen so far (kept across calls).
+  msg::ControllerStatus status;
+  bool have_status = false;
+  void poll_status() {
+    msg::ControllerStatus s;
+    fdds::SampleInfo info;
+    while (status_reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        status = s;
+        have_status = true;
+      }
+    }
+  }
+};
+
+std::filesystem::path write_config(const std::filesystem::path& dir, const std::string& extra) {
+  const auto path = dir / "controller.toml";
+  std::ofstream out(path);
+  out << "plant = \"cartpole\"\nrate_hz = 500.0\nwatchdog_periods = 25\nsafe_action = [0.0]\n"
+         "lock_memory = false\npriority = 0\ncpu = -1\nstatus_rate_hz = 20.0\n"
+      << extra;
+  return path;
+}
+
+// Publishes observations from `first` until `done()` or the timeout, collecting actions.
+bool drive_until(TestPeer& peer, std::uint64_t& seq, std::vector<msg::Action>& got,
+                 const std::function<bool()>& done, milliseconds timeout) {
+  return wait_until(
+      [&] {
+        peer.observe(++seq);
+        std::this_thread::sleep_for(milliseconds(5));
+        for (auto& a : peer.actions()) got.push_back(a);
+        peer.poll_status();
+        return done();
+      },
+      timeout);
+}
+
+TEST(ControllerProcess, ControlsSwapsRejectsHoldsAndStopsCleanly) {
+  const int domain = 171;
+  const auto dir = temp_dir("main");
+  const auto config = write_config(dir, "");
+  TestPeer peer(domain);
+  // Published before the controller exists: transient local must deliver it.
+  const auto p1 = test::random_cartpole(21, 1);
+  peer.publish(p1);
+
+  Child child({FUZZYRL_CONTROLLER_EXE, "--config", config.string(), "--domain", std::to_string(domain), "--seconds", "60"},
+              dir / "stderr.txt");
+  ASSERT_TRUE(child.started());
+  ASSERT_TRUE(wait_until([&] { return peer.matched(); }, milliseconds(15000))) << child.stderr_text();
+
+  // 1. Actions answer observations with the transient-local policy v1, exactly.
+  std::uint64_t seq = 0;
+  std::vector<msg::Action> got;
+  const auto c1 = policy::CompiledPolicy::compile(p1, policy::cartpole_spec());
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] {
+    int n = 0;
+    for (const auto& a : got) n += a.policy_version() == 1 ? 1 : 0;
+    return n >= 20;
+  }, milliseconds(10000))) << child.stderr_text();
+  for (const auto& a : got) {
+    if (a.policy_version() != 1) continue;
+    EXPECT_FALSE(a.hold());
+    EXPECT_EQ(a.plant(), msg::kPlantCartpole);
+    EXPECT_EQ(a.values()[0], test::expected_cartpole_action(c1, a.obs_seq())[0]) << "obs " << a.obs_seq();
+  }
+
+  // 2. Hostile policies are rejected with version and reason; v1 keeps running.
+  auto wrong_plant = test::random_cartpole(22, 2);
+  wrong_plant.plant = "ib";
+  peer.publish(wrong_plant);
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.have_status && peer.status.last_rejected_version() == 2; },
+                          milliseconds(10000)));
+  EXPECT_NE(peer.status.last_rejection_reason().to_string().find("plant"), std::string::npos);
+  auto nan_policy = test::random_cartpole(23, 3);
+  nan_policy.rule_bases[0].alpha = std::numeric_limits<double>::quiet_NaN();
+  peer.publish(nan_policy);
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.status.last_rejected_version() == 3; }, milliseconds(10000)));
+  EXPECT_NE(peer.status.last_rejection_reason().to_string().find("alpha"), std::string::npos)
+      << peer.status.last_rejection_reason().to_string();
+  EXPECT_EQ(peer.status.active_version(), 1u);
+  EXPECT_GE(peer.status.rejections(), 2u);
+
+  // 3. A good newer policy is swapped in; older versions stay rejected.
+  const auto p4 = test::random_cartpole(24, 4);
+  peer.publish(p4);
+  got.clear();
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return !got.empty() && got.back().policy_version() == 4; },
+                          milliseconds(10000)));
+  peer.publish(test::random_cartpole(25, 4));
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.status.last_rejected_version() == 4; }, milliseconds(10000)));
+  EXPECT_NE(peer.status.last_rejection_reason().to_string().find("not newer"), std::string::npos);
+
+  // 4. Wrong-size observations are counted and dropped; the loop keeps running.
+  // (Paced: the controller's reader keeps only the newest sample.)
+  ASSERT_TRUE(wait_until(
+      [&] {
+        peer.observe(++seq, 3);
+        std::this_thread::sleep_for(milliseconds(5));
+        peer.poll_status();
+        return peer.status.rejected_observations() >= 3;
+      },
+      milliseconds(10000)));
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.status.state() == msg::RUNNING; }, milliseconds(10000)))
+      << "the loop kept running";
+
+  // 5. NaN observations are stale: HOLD with the safe action, then automatic resume.
+  const auto holds_before = peer.status.hold_entries();
+  ASSERT_TRUE(wait_until(
+      [&] {
+        peer.observe(++seq, 4, 1);
+        std::this_thread::sleep_for(milliseconds(5));
+        for (auto& a : peer.actions()) got.push_back(a);
+        peer.poll_status();
+        return peer.status.state() == msg::HOLD && peer.status.hold_entries() > holds_before;
+      },
+      milliseconds(10000)));
+  EXPECT_GT(peer.status.invalid_observations(), 0u);
+  bool saw_hold_action = false;
+  for (const auto& a : got) saw_hold_action = saw_hold_action || (a.hold() && a.values()[0] == 0.0);
+  EXPECT_TRUE(saw_hold_action);
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.status.state() == msg::RUNNING; }, milliseconds(10000)));
+  EXPECT_GT(peer.status.cycles(), 0u);
+
+  // 6. SIGTERM: clean stop, exit code 0.
+  child.signal(SIGTERM);
+  EXPECT_EQ(child.wait(milliseconds(10000)), 0) << child.stderr_text();
+  const std::string log = child.stderr_text();
+  EXPECT_NE(log.find("stopping on SIGTERM"), std::string::npos) << log;
+  EXPECT_NE(log.find("SCHED_FIFO"), std::string::npos) << "RT settings are reported at start-up";
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ControllerProcess, BadConfigurationExitsWithTheKeyNamed) {
+  const auto dir = temp_dir("badcfg");
+  {
+    const auto config = write_config(dir, "rate_hz = \"fast\"\n");
+    Child child({FUZZYRL_CONTROLLER_EXE, "--config", config.string(), "--domain", "172"}, dir / "e1.txt");
+    ASSERT_TRUE(child.started());
+    EXPECT_EQ(child.wait(milliseconds(10000)), 2);
+    EXPECT_NE(child.stderr_text().find("rate_hz"), std::string::npos) << child.stderr_text();
+  }
+  {
+    Child child({FUZZYRL_CONTROLLER_EXE, "--config", (dir / "missing.toml").string(), "--domain", "172"},
+                dir / "e2.txt");
+    EXPECT_EQ(child.wait(milliseconds(10000)), 2);
+    EXPECT_NE(child.stderr_text().find("missing.toml: cannot open"), std::string::npos) << child.stderr_text();
+  }
+  {
+    const auto config = write_config(dir, "");
+    Child child({FUZZYRL_CONTROLLER_EXE, "--config", config.string(), "--policy", (dir / "nope.json").string(),
+                 "--domain", "172"},
+                dir / "e3.txt");
+    EXPECT_EQ(child.wait(milliseconds(10000)), 2) << child.stderr_text();
+    EXPECT_NE(child.stderr_text().find("nope.json"), std::string::npos) << child.stderr_text();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ControllerProcess, BoundedRunStopsByItself) {
+  const auto dir = temp_dir("bounded");
+  const auto config = write_config(dir, "");
+  Child child({FUZZYRL_CONTROLLER_EXE, "--config", config.string(), "--domain", "173", "--seconds", "0.5"},
+              dir / "e.txt");
+  ASSERT_TRUE(child.started());
+  EXPECT_EQ(child.wait(milliseconds(15000)), 0) << child.stderr_text();
+  EXPECT_NE(child.stderr_text().find("stopping (--seconds)"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace fuzzyrl::controller

@@ -1,0 +1,351 @@
+// The co-simulation guarantees and the fault reactions of issue 8, with real
+// processes: each test writes a scenario, runs `fuzzyrl hil run --json` (which starts
+// fuzzyrl-controller and `fuzzyrl plant run`) and checks the report and recording.
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "hil/process.hpp"
+#include "hil/rollout.hpp"
+#include "rt_controller/policy/policy_json.hpp"
+#include "rt_controller/policy/random_policy.hpp"
+
+namespace fuzzyrl::hil {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kScenarios = FUZZYRL_HIL_SCENARIO_DIR;
+
+struct Run {
+  int exit_code = -1;
+  nlohmann::json report;
+  std::string dir;
+  std::string stderr_text;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string test_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string dir = ::testing::TempDir() + "hil_it_" + std::to_string(getpid()) + "_" + info->name();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Runs `fuzzyrl hil run` on `scenario_text` (written into the test's folder) on `domain`.
+Run run_scenario_text(const std::string& scenario_text, int domain, double timeout_s = 90) {
+  Run r;
+  const std::string dir = test_dir();
+  const std::string scenario = dir + "/scenario.toml";
+  std::ofstream(scenario) << scenario_text;
+  r.dir = dir + "/run";
+  ChildProcess p;
+  p.start({FUZZYRL_BIN, "hil", "run", scenario, "--json", "--no-plots", "--out", r.dir, "--domain",
+           std::to_string(domain)},
+          dir + "/stdout.json", dir + "/stderr.txt");
+  const auto code = p.wait_for(std::chrono::duration<double>(timeout_s));
+  r.exit_code = code ? *code : p.kill_now();
+  r.stderr_text = slurp(dir + "/stderr.txt");
+  try {
+    r.report = nlohmann::json::parse(slurp(dir + "/stdout.json"));
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "no JSON report: " << e.what() << "\nstderr: " << r.stderr_text;
+  }
+  return r;
+}
+
+std::string cartpole_policy() { return kScenarios + "/policies/cartpole_example.json"; }
+std::string ib_policy() { return kScenarios + "/policies/ib_example.json"; }
+
+// A policy file the test generates: seeded random rules over lagged IB inputs.
+std::string generated_ib_policy(const std::string& dir) {
+  policy::RandomPolicyOptions o;
+  o.inputs = {"v@0", "g@0", "h@0", "c@13", "f@29", "p@0"};
+  o.inputs_per_rule = 3;
+  o.center_low = 0;
+  o.center_high = 100;
+  o.sigma_low = 10;
+  o.sigma_high = 60;
+  // Beside the test folder: run_scenario_text() starts that folder afresh.
+  const std::string path = dir + "_ib_generated.json";
+  policy::write_policy_file(policy::random_policy(policy::ib_spec(), 21, o), path);
+  return path;
+}
+
+std::string realtime_cartpole(const std::string& extra, int steps = 100) {
+  return "name = \"rt\"\nplant = \"cartpole\"\nmode = \"realtime\"\nperiod = 0.02\nsteps = " + std::to_string(steps) +
+         "\nseed = 3\npolicy = \"" + cartpole_policy() +
+         "\"\nstart_states = [[0.3, 0.0, 0.0, 0.0]]\ntimeout = 60.0\n"
+         "[controller]\nrate_hz = 1000.0\nwatchdog_periods = 20\nsafe_action = [0.0]\nlock_memory = false\n" +
+         extra;
+}
+
+void expect_ok(const Run& r) {
+  ASSERT_EQ(r.exit_code, 0) << r.report.dump(2) << "\n" << r.stderr_text;
+  ASSERT_TRUE(r.report.value("ok", false)) << r.report.value("error", std::string());
+}
+
+// Every sample the plant published is in the recording, or counted dropped.
+void expect_nothing_lost(const Run& r) {
+  ASSERT_TRUE(r.report.contains("accounting"));
+  ASSERT_FALSE(r.report["accounting"].empty());
+  for (const auto& a : r.report["accounting"]) {
+    if (!a.contains("lost")) continue;  // a killed plant left no summary to compare with
+    EXPECT_EQ(a["lost"], 0) << a.dump();
+    EXPECT_EQ(a["recorded_obs"], a["released"]) << a.dump();
+    EXPECT_EQ(a["recorded_drops"], a["dropped"]) << a.dump();
+  }
+}
+
+const nlohmann::json* find_reaction(const Run& r, const std::string& fault, const std::string& reaction) {
+  for (const auto& x : r.report["reactions"]) {
+    if (x["fault"] == fault && x["reaction"] == reaction) return &x;
+  }
+  return nullptr;
+}
+
+TEST(IntegrationHil, LockstepCartpoleOverDdsEqualsInProcessRolloutBitForBit) {
+  const auto r = run_scenario_text(
+      "name = \"ls\"\nplant = \"cartpole\"\nmode = \"lockstep\"\nsteps = 60\nepisodes = 2\nseed = 7\n"
+      "policy = \"" + cartpole_policy() + "\"\n"
+      "start_states = [[3.141592653589793, 0.0, 0.0, 0.0], [0.3, 0.1, 0.0, 0.0]]\nverify_lockstep = true\n"
+      "[controller]\nrate_hz = 1000.0\nwatchdog_periods = 5000\nlock_memory = false\n",
+      180);
+  expect_ok(r);
+  const auto& check = r.report["lockstep_check"];
+  EXPECT_TRUE(check["identical"].get<bool>()) << check.dump();
+  EXPECT_EQ(check["steps_compared"], 120);
+  // The same check done here, independently of the runner.
+  RolloutSpec spec;
+  spec.plant.name = "cartpole";
+  spec.seed = 7;
+  spec.steps = 60;
+  spec.episodes = 2;
+  spec.start_states = {{3.141592653589793, 0.0, 0.0, 0.0}, {0.3, 0.1, 0.0, 0.0}};
+  const auto expected = reference_rollout(spec, policy::read_policy_file(cartpole_policy()));
+  const auto recorded = read_recorded_steps(r.dir + "/recording.csv", 4, 1);
+  const auto c = compare_steps(expected, recorded);
+  EXPECT_TRUE(c.identical) << c.first_difference;
+  ASSERT_EQ(r.report["episodes"].size(), 2u);
+  double ret = 0;
+  for (std::size_t i = 0; i < 60; ++i) ret += expected[i].reward;
+  EXPECT_EQ(r.report["episodes"][0]["return"].get<double>(), ret);
+  expect_nothing_lost(r);
+}
+
+TEST(IntegrationHil, LockstepIbOverDdsEqualsInProcessRolloutBitForBit) {
+  const std::string dir = test_dir();
+  const auto r = run_scenario_text(
+      "name = \"ls-ib\"\nplant = \"ib\"\nmode = \"lockstep\"\nsteps = 80\nepisodes = 2\nseed = 5\n"
+      "policy = \"" + generated_ib_policy(dir) + "\"\nverify_lockstep = true\n[ib]\nsetpoint = 30.0\n"
+      "[controller]\nrate_hz = 1000.0\nwatchdog_periods = 5000\nlock_memory = false\n",
+      181);
+  expect_ok(r);
+  const auto& check = r.report["lockstep_check"];
+  EXPECT_TRUE(check["identical"].get<bool>()) << check.dump();
+  EXPECT_EQ(check["steps_compared"], 160);
+  expect_nothing_lost(r);
+}
+
+TEST(IntegrationHil, NanReadingsPutTheControllerInHoldAndItRecovers) {
+  const auto r = run_scenario_text(realtime_cartpole("[faults.nan]\nrate = 1.0\nfrom_step = 30\nuntil_step = 45\n"), 182);
+  expect_ok(r);
+  const auto* hold = find_reaction(r, "nan", "HOLD");
+  ASSERT_NE(hold, nullptr) << r.report["reactions"].dump();
+  EXPECT_FALSE((*hold)["recovered_after_ms"].is_null()) << hold->dump();
+  EXPECT_GE(r.report["controller"]["last_status"]["hold_entries"].get<int>(), 1);
+  EXPECT_EQ(r.report["faults"]["injected"]["nan"], 15);
+  expect_nothing_lost(r);
+}
+
+TEST(IntegrationHil, DroppedSamplesAreCountedAndABlackoutHolds) {
+  const auto r = run_scenario_text(
+      realtime_cartpole("[faults]\nseed = 4\n[faults.drop]\nrate = 1.0\nfrom_step = 40\nuntil_step = 55\n"), 183);
+  expect_ok(r);
+  EXPECT_EQ(r.report["faults"]["injected"]["dropped"], 15);
+  const auto* hold = find_reaction(r, "dropped", "HOLD");
+  ASSERT_NE(hold, nullptr) << r.report["reactions"].dump();
+  EXPECT_FALSE((*hold)["recovered_after_ms"].is_null());
+  // The plant kept its period and zero-order-held through the blackout.
+  EXPECT_EQ(r.report["plant_nodes"][0]["summary"]["steps"], 100);
+  // HOLD actions still answer; the steps after them had no fresh action.
+  EXPECT_GT(r.report["stale_steps"].get<int>(), 0);
+  expect_nothing_lost(r);
+}
+
+TEST(IntegrationHil, DuplicatedReorderedDelayedSamplesAreAllAccountedFor) {
+  const auto r = run_scenario_text(
+      realtime_cartpole("[faults]\nseed = 2\ndelay = 0.001\njitter = 0.002\n[faults.duplicate]\nrate = 0.3\n"
+                        "[faults.reorder]\nrate = 0.2\ndelay = 0.03\n"),
+      184);
+  expect_ok(r);
+  const auto& inj = r.report["faults"]["injected"];
+  EXPECT_GT(inj["duplicated"].get<int>(), 0);
+  EXPECT_GT(inj["reordered"].get<int>(), 0);
+  EXPECT_EQ(inj["delayed"], inj["submitted"]);
+  const auto& rows = r.report["recordings"][0]["rows"];
+  EXPECT_EQ(rows["obs_copies"], inj["duplicated"]);
+  EXPECT_EQ(rows["obs"].get<int>(), inj["submitted"].get<int>() + inj["duplicated"].get<int>());
+  expect_nothing_lost(r);
+}
+
+TEST(IntegrationHil, StuckSensorIsSentAsRecordedAndTheLoopKeepsRunning) {
+  const auto r = run_scenario_text(realtime_cartpole("[faults.stuck]\nfrom_step = 20\nuntil_step = 40\n"), 185);
+  expect_ok(r);
+  EXPECT_EQ(r.report["faults"]["injected"]["stuck"], 20);
+  // The stuck samples all carry the values of the last good one.
+  std::ifstream in(r.dir + "/recording.csv");
+  std::string line, stuck_values;
+  int stuck = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("obs,", 0) != 0 || line.find(",stuck") == std::string::npos) continue;
+    // The obs columns are the last five fields (4 values + empty action).
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string item;
+    while (std::getline(ss, item, ',')) f.push_back(item);
+    const std::string v = f[13] + f[14] + f[15] + f[16];
+    if (stuck_values.empty()) stuck_values = v;
+    EXPECT_EQ(v, stuck_values);
+    ++stuck;
+  }
+  EXPECT_EQ(stuck, 20);
+  EXPECT_EQ(r.report["plant_nodes"][0]["summary"]["steps"], 100);
+  expect_nothing_lost(r);
+}
+
+TEST(IntegrationHil, InvalidPoliciesAreRejectedWithAReasonAndTheActiveOneStays) {
+  for (const char* kind : {"nan_sigma", "old_version"}) {
+    SCOPED_TRACE(kind);
+    const auto r = run_scenario_text(
+        realtime_cartpole(std::string("[faults.invalid_policy]\nat = 0.4\nkind = \"") + kind + "\"\n"), 186);
+    expect_ok(r);
+    const auto& ip = r.report["invalid_policy"];
+    EXPECT_TRUE(ip["rejected"].get<bool>()) << ip.dump();
+    EXPECT_FALSE(ip["reason"].get<std::string>().empty());
+    EXPECT_TRUE(ip["active_version_kept"].get<bool>());
+    EXPECT_NE(find_reaction(r, "invalid_policy", "rejected"), nullptr);
+    // The period was kept: every plant step ran and actions kept coming from version 1.
+    EXPECT_EQ(r.report["plant_nodes"][0]["summary"]["steps"], 100);
+    EXPECT_EQ(r.report["controller"]["last_status"]["active_version"], 1);
+  }
+}
+
+TEST(IntegrationHil, RestartedControllerPicksTheLatestPolicyUpAgain) {
+  const auto r = run_scenario_text(
+      realtime_cartpole("[faults.controller_restart]\nat = 0.5\ndown = 0.3\n", 120), 187);
+  expect_ok(r);
+  const auto* restored = find_reaction(r, "controller_restart", "policy_restored");
+  ASSERT_NE(restored, nullptr) << r.report["reactions"].dump() << r.report["faults"].dump();
+  // The plant kept stepping with the held action while no controller answered.
+  EXPECT_EQ(r.report["plant_nodes"][0]["summary"]["steps"], 120);
+  EXPECT_GT(r.report["stale_steps"].get<int>(), 0);
+  expect_nothing_lost(r);
+}
+
+TEST(IntegrationHil, RestartedPlantIsServedAgainAndTheControllerHeldMeanwhile) {
+  const auto r = run_scenario_text(realtime_cartpole("[faults.plant_restart]\nat = 0.6\ndown = 0.3\n", 100), 188);
+  expect_ok(r);
+  ASSERT_NE(find_reaction(r, "plant_restart", "observations_resumed"), nullptr) << r.report["reactions"].dump();
+  ASSERT_EQ(r.report["recordings"].size(), 2u);
+  // The controller went to HOLD while the plant was gone and answered the new one.
+  EXPECT_GE(r.report["controller"]["last_status"]["hold_entries"].get<int>(), 1);
+  const auto& second = r.report["recordings"][1]["rows"];
+  EXPECT_GT(second["act"].get<int>(), second["hold_actions"].get<int>());
+  EXPECT_EQ(r.report["plant_nodes"][1]["summary"]["steps"], 100);
+  expect_nothing_lost(r);
+}
+
+TEST(IntegrationHil, RealtimeCartpoleAt50HzWith1kHzControllerBesideLockstep) {
+  const std::string common = "plant = \"cartpole\"\nsteps = 100\nepisodes = 2\nseed = 9\npolicy = \"" +
+                             cartpole_policy() +
+                             "\"\nstart_states = [[0.2, 0.0, 0.0, 0.0], [-0.4, 0.5, 0.0, 0.0]]\n";
+  const auto ls = run_scenario_text("name = \"ls\"\nmode = \"lockstep\"\n" + common +
+                                        "[controller]\nrate_hz = 1000.0\nwatchdog_periods = 5000\nlock_memory = false\n",
+                                    189);
+  expect_ok(ls);
+  const auto rt = run_scenario_text("name = \"rt\"\nmode = \"realtime\"\nperiod = 0.02\n" + common +
+                                        "[controller]\nrate_hz = 1000.0\nwatchdog_periods = 50\nlock_memory = false\n",
+                                    190);
+  expect_ok(rt);
+  ASSERT_EQ(ls.report["episodes"].size(), 2u);
+  ASSERT_EQ(rt.report["episodes"].size(), 2u);
+  for (std::size_t e = 0; e < 2; ++e) {
+    EXPECT_EQ(rt.report["episodes"][e]["steps"], 100);
+    ::testing::Test::RecordProperty("cartpole_penalty_lockstep_ep" + std::to_string(e),
+                                    ls.report["episodes"][e]["penalty"].dump());
+    ::testing::Test::RecordProperty("cartpole_penalty_realtime_ep" + std::to_string(e),
+                                    rt.report["episodes"][e]["penalty"].dump());
+  }
+  std::fprintf(stderr, "cart-pole penalty lockstep %s, real time %s\n", ls.report["penalty_mean"].dump().c_str(),
+               rt.report["penalty_mean"].dump().c_str());
+  EXPECT_GT(rt.report["e2e_us"]["count"].get<int>(), 0);
+  expect_nothing_lost(rt);
+}
+
+TEST(IntegrationHil, RealtimeIbBesideLockstep) {
+  const std::string common = "plant = \"ib\"\nsteps = 100\nseed = 4\npolicy = \"" + ib_policy() + "\"\n[ib]\nsetpoint = 60.0\n";
+  const auto ls = run_scenario_text("name = \"ls\"\nmode = \"lockstep\"\n" + common +
+                                        "[controller]\nrate_hz = 1000.0\nwatchdog_periods = 5000\nlock_memory = false\n",
+                                    191);
+  expect_ok(ls);
+  const auto rt = run_scenario_text("name = \"rt\"\nmode = \"realtime\"\nperiod = 0.01\n" + common +
+                                        "[controller]\nrate_hz = 1000.0\nwatchdog_periods = 50\nlock_memory = false\n",
+                                    192);
+  expect_ok(rt);
+  EXPECT_EQ(rt.report["episodes"][0]["steps"], 100);
+  std::fprintf(stderr, "IB return lockstep %s, real time %s\n", ls.report["return_mean"].dump().c_str(),
+               rt.report["return_mean"].dump().c_str());
+  EXPECT_LT(ls.report["return_mean"].get<double>(), 0.0);
+  EXPECT_LT(rt.report["return_mean"].get<double>(), 0.0);
+}
+
+TEST(IntegrationHil, ExampleScenarioRunsAndWritesTheRunFolder) {
+  const std::string dir = test_dir();
+  ChildProcess p;
+  const std::string out = dir + "/run";
+  p.start({FUZZYRL_BIN, "hil", "run", kScenarios + "/cartpole_lockstep.toml", "--json", "--out", out, "--domain", "193"},
+          dir + "/stdout.json", dir + "/stderr.txt");
+  const auto code = p.wait_for(std::chrono::seconds(90));
+  ASSERT_TRUE(code.has_value()) << "the runner did not finish";
+  ASSERT_EQ(*code, 0) << slurp(dir + "/stderr.txt");
+  const auto report = nlohmann::json::parse(slurp(dir + "/stdout.json"));
+  EXPECT_TRUE(report["lockstep_check"]["identical"].get<bool>());
+  for (const char* f : {"report.json", "recording.csv", "controller.toml", "plant.json", "scenario.toml"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  }
+  if (!report.contains("plots_error")) {
+    for (const char* f : {"trajectories.png", "reward.png", "lateness.png"}) EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  } else {
+    ADD_FAILURE() << report["plots_error"];
+  }
+}
+
+TEST(IntegrationHil, PlantNodeWithoutControllerStopsAndSaysWhatIsMissing) {
+  const std::string dir = test_dir();
+  ChildProcess p;
+  p.start({FUZZYRL_BIN, "plant", "run", "--plant", "cartpole", "--domain", "194", "--discovery-timeout", "1", "--json"},
+          dir + "/stdout.json", dir + "/stderr.txt");
+  const auto code = p.wait_for(std::chrono::seconds(30));
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 1);
+  const auto j = nlohmann::json::parse(slurp(dir + "/stdout.json"));
+  EXPECT_EQ(j["stop_reason"], "no_controller");
+  EXPECT_NE(j["message"].get<std::string>().find("fuzzyrl/cartpole/action"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fuzzyrl::hil

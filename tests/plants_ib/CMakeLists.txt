@@ -1,0 +1,27 @@
+# Tests of the Industrial Benchmark port (plants/ib). Golden data from the shared
+# reference folder beside the repository.
+set(IB_GOLDEN_DIR "${PROJECT_SOURCE_DIR}/../shared/reference/ib/golden")
+
+add_executable(plants_ib_tests
+  ib_random_test.cpp
+  ib_model_test.cpp
+  ib_golden_test.cpp
+  ib_plant_test.cpp
+  ib_stats_test.cpp)
+fuzzyrl_warnings(plants_ib_tests)
+target_compile_definitions(plants_ib_tests PRIVATE FUZZYRL_IB_GOLDEN_DIR="${IB_GOLDEN_DIR}")
+# The tests compare the port's doubles with ==; contraction into FMA (-march=native)
+# would make the test's own arithmetic differ from the port's by an ulp.
+target_compile_options(plants_ib_tests PRIVATE -ffp-contract=off)
+target_link_libraries(plants_ib_tests PRIVATE fuzzyrl::plants GTest::gtest GTest::gtest_main)
+gtest_discover_tests(plants_ib_tests DISCOVERY_TIMEOUT 60)
+
+# The `fuzzyrl ib-replay` command, run as a real process.
+add_executable(plants_ib_cli_tests ib_cli_test.cpp)
+fuzzyrl_warnings(plants_ib_cli_tests)
+add_dependencies(plants_ib_cli_tests fuzzyrl)
+target_compile_definitions(plants_ib_cli_tests PRIVATE
+  FUZZYRL_IB_GOLDEN_DIR="${IB_GOLDEN_DIR}"
+  FUZZYRL_CLI="$<TARGET_FILE:fuzzyrl>")
+target_link_libraries(plants_ib_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+gtest_discover_tests(plants_ib_cli_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,131 @@
+// The `fuzzyrl policy` command line, run as a real process: outputs, JSON, exit codes.
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+fs::path work_dir() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("fuzzyrl_policy_cli_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Removes the work directory when the tests end (a gtest environment rather than a
+// static destructor, so nothing runs after the test framework has torn down).
+class CleanupEnvironment : public testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(work_dir(), ec);
+  }
+};
+testing::Environment* const kCleanup = testing::AddGlobalTestEnvironment(new CleanupEnvironment);
+
+Result run(const std::string& args) {
+  const fs::path out = work_dir() / "stdout.txt";
+  const fs::path err = work_dir() / "stderr.txt";
+  const std::string command = std::string(FUZZYRL_CLI) + " " + args + " > " + out.string() + " 2> " + err.string();
+  const int status = std::system(command.c_str());
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+std::string policy_file() {
+  const std::string path = (work_dir() / "p.json").string();
+  const Result r = run("policy random --plant cartpole --seed 9 --rules 3 --inputs-per-rule 2 --out " + path);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return path;
+}
+
+TEST(PolicyCli, ShowJsonIsOneObjectWithComplexity) {
+  const Result r = run("policy show --json " + policy_file());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);  // throws unless exactly one JSON document
+  EXPECT_EQ(j["complexity"], 1 + 3 * (11 + 10));
+  EXPECT_EQ(j["plant"], "cartpole");
+  const Result text = run("policy show " + policy_file());
+  EXPECT_NE(text.out.find("THEN force"), std::string::npos) << text.out;
+}
+
+TEST(PolicyCli, ValidateExitsOneWithReason) {
+  const Result ok = run("policy validate --json " + policy_file());
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(nlohmann::json::parse(ok.out)["valid"], true);
+  const Result wrong = run("policy validate --plant ib --json " + policy_file());
+  EXPECT_EQ(wrong.exit_code, 1);
+  const auto j = nlohmann::json::parse(wrong.out);
+  EXPECT_EQ(j["valid"], false);
+  EXPECT_NE(j["error"].get<std::string>().find("expected 'ib'"), std::string::npos);
+}
+
+TEST(PolicyCli, EvalPrintsOneActionRowPerState) {
+  const fs::path csv = work_dir() / "states.csv";
+  std::ofstream(csv) << "theta,theta_dot,rho,rho_dot\n0.1,0.2,0.3,0.4\n-1,0,2,0.5\n3.1,1,1,1\n";
+  const Result r = run("policy eval " + policy_file() + " --input " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.substr(0, 6), "force\n");
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 4);
+  const Result j = run("policy eval --json --weighted-average " + policy_file() + " --input " + csv.string());
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  const auto doc = nlohmann::json::parse(j.out);
+  EXPECT_EQ(doc["columns"][0], "force_average");
+  EXPECT_EQ(doc["rows"].size(), 3u);
+}
+
+TEST(PolicyCli, BadInputsExitTwoNamingTheProblem) {
+  const fs::path csv = work_dir() / "bad.csv";
+  std::ofstream(csv) << "theta,theta_dot,rho,rho_dot\n0.1,abc,0.3,0.4\n";
+  const Result r = run("policy eval " + policy_file() + " --input " + csv.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.csv:2: column 'theta_dot': 'abc' is not a number"), std::string::npos) << r.err;
+  const fs::path broken = work_dir() / "broken.json";
+  std::ofstream(broken) << R"({"format": "fuzzyrl.policy", "format_version": 1, "plant": "cartpole", "version": 1,
+    "rule_bases": [{"action": "force", "alpha": 1, "rules": [{"output": 0, "dims": [{"input": "theta", "center": 0, "sigma": -1}]}]}]})";
+  const Result b = run("policy show " + broken.string());
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_NE(b.err.find("rule_bases[0].rules[0].dims[0].sigma: must be > 0"), std::string::npos) << b.err;
+  const Result f = run("policy export --format xml " + policy_file());
+  EXPECT_EQ(f.exit_code, 2);
+}
+
+TEST(PolicyCli, ExportWritesFclAndFll) {
+  const Result fcl = run("policy export --format fcl " + policy_file());
+  ASSERT_EQ(fcl.exit_code, 0) << fcl.err;
+  EXPECT_NE(fcl.out.find("FUNCTION_BLOCK"), std::string::npos);
+  const std::string out = (work_dir() / "p.fll").string();
+  const Result fll = run("policy export --format fll --exact-weights " + policy_file() + " --out " + out);
+  ASSERT_EQ(fll.exit_code, 0) << fll.err;
+  EXPECT_NE(slurp(out).find(" with "), std::string::npos);
+}
+
+}  // namespace

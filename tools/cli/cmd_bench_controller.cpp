@@ -1,0 +1,538 @@
+// `fuzzyrl bench controller --rate HZ --seconds S [--json]`: the real-time controller
+// measured side by side with the machine's own limits (issue 7).
+//
+// Everything runs in this one process: the controller (ControllerNode: RT thread,
+// writer thread, policy/status thread, its own DDS participant) and, on separate DDS
+// participants, a plant that publishes observations and reads actions, a trainer that
+// publishes policies, and a raw ping-pong pair. Fast DDS intraprocess delivery is
+// switched off, so samples really cross the chosen transport (SHM or UDP loopback).
+// For each transport and each tuning (normal scheduling / SCHED_FIFO + pinning):
+//   (a) bare absolute-deadline sleep loop, same thread settings, S seconds;
+//   (b) controller wake-up lateness and execution time, S seconds, plant at the same rate;
+//   (c) end-to-end observation publication -> action arrival at the plant, with its parts;
+//   (d) raw ping-pong (Observation out, Action back) on the same transport and QoS;
+//   (e) hot-swap latency (policy published -> first action computed by it), 1,000 swaps.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <nlohmann/json.hpp>
+
+#include "idl/dds_participant.hpp"
+#include "idl/fuzzyrl.h"
+#include "idl/fuzzyrlPubSubTypes.h"
+#include "idl/topics.hpp"
+#include "rt_controller/controller/controller_node.hpp"
+#include "rt_controller/controller/dds_qos.hpp"
+#include "rt_controller/controller/policy_msg.hpp"
+#include "rt_controller/controller/rt_thread.hpp"
+#include "rt_controller/policy/random_policy.hpp"
+#include "tools/cli/command.hpp"
+
+namespace fuzzyrl::cli {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace ctl = fuzzyrl::controller;
+using eprosima::fastrtps::types::ReturnCode_t;
+using nlohmann::json;
+
+constexpr int kSwaps = 1000;
+constexpr int kRtPriority = 80;
+constexpr int kRtCpu = 1;
+
+struct Options {
+  double rate_hz = 1000.0;
+  double seconds = 5.0;
+  std::string transport = "both";  // shm, udp, both
+  std::string tuning = "both";     // normal, rt, both
+  int domain = 90;
+  double plant_lead_us = 250.0;  // < 0: free-running plant phase
+  bool json = false;
+};
+
+void progress(const std::string& line) { std::fprintf(stderr, "bench controller: %s\n", line.c_str()); }
+
+// p50/p99/p99.9/max in microseconds of nanosecond samples.
+json percentiles(std::vector<std::int64_t> v) {
+  if (v.empty()) return json{{"n", 0}};
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) {
+    const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+    return static_cast<double>(v[std::min(idx, v.size() - 1)]) / 1000.0;
+  };
+  return json{{"n", v.size()}, {"p50", at(0.5)}, {"p99", at(0.99)}, {"p999", at(0.999)},
+              {"max", static_cast<double>(v.back()) / 1000.0}};
+}
+
+
+ctl::ThreadSettings settings_for(bool rt) {
+  ctl::ThreadSettings s;
+  s.lock_memory = true;
+  s.fifo_priority = rt ? kRtPriority : 0;
+  s.cpu = rt ? kRtCpu : -1;
+  return s;
+}
+
+void sleep_until_ns(std::int64_t t) {
+  timespec ts{static_cast<time_t>(t / 1'000'000'000), static_cast<long>(t % 1'000'000'000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
+  }
+}
+
+// (a) The bare loop: nothing but absolute-deadline sleeps on a thread tuned like the RT thread.
+json bare_loop(const Options& o, bool rt, std::vector<std::string>& settings_lines) {
+  const auto period = static_cast<std::int64_t>(1e9 / o.rate_hz);
+  const auto cycles = static_cast<std::uint64_t>(o.rate_hz * o.seconds);
+  ctl::PeriodicLoop loop(period);
+  std::vector<std::int64_t> lateness;
+  lateness.reserve(cycles);
+  std::atomic<bool> stop{false};
+  std::thread t([&] {
+    settings_lines = ctl::apply_thread_settings(settings_for(rt)).lines;
+    ctl::CycleTiming timing;
+    loop.run(stop, [&](std::int64_t, std::int64_t) {
+      // Drain our own timing ring in the cycle: the bare loop has no other thread.
+      while (loop.pop_timing(timing)) lateness.push_back(timing.wake_ns - timing.deadline_ns);
+    }, cycles);
+    while (loop.pop_timing(timing)) lateness.push_back(timing.wake_ns - timing.deadline_ns);
+  });
+  t.join();
+  const double misses_per_s = static_cast<double>(loop.misses()) / o.seconds;
+  return json{{"lateness_us", percentiles(lateness)}, {"misses", loop.misses()}, {"cycles", loop.cycles()},
+              {"misses_per_s", misses_per_s}};
+}
+
+// Calls `fn(reader)` on each data-available event.
+class Listener : public fdds::DataReaderListener {
+ public:
+  explicit Listener(std::function<void(fdds::DataReader*)> fn) : fn_(std::move(fn)) {}
+  void on_data_available(fdds::DataReader* r) override { fn_(r); }
+
+ private:
+  std::function<void(fdds::DataReader*)> fn_;
+};
+
+fdds::DataWriterQos best_effort_writer() {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  return q;
+}
+
+fdds::DataReaderQos best_effort_reader() {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 8;
+  return q;
+}
+
+bool wait_matched(const std::function<bool()>& ok, double seconds) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < until) {
+    if (ok()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+std::size_t writer_matches(fdds::DataWriter* w) {
+  fdds::PublicationMatchedStatus s;
+  w->get_publication_matched_status(s);
+  return static_cast<std::size_t>(s.current_count);
+}
+std::size_t reader_matches(fdds::DataReader* r) {
+  fdds::SubscriptionMatchedStatus s;
+  r->get_subscription_matched_status(s);
+  return static_cast<std::size_t>(s.current_count);
+}
+
+// Per-observation records of the controller run, indexed by observation seq.
+struct E2eRecords {
+  std::vector<std::int64_t> published, received, wake, written, arrived;
+  explicit E2eRecords(std::size_t n) : published(n, 0), received(n, 0), wake(n, 0), written(n, 0), arrived(n, 0) {}
+};
+
+// (b), (c), (e): the controller with a plant and a trainer on their own participants.
+json controller_run(const Options& o, bool rt, const std::string& transport, int domain) {
+  const auto period = static_cast<std::int64_t>(1e9 / o.rate_hz);
+  const auto n_obs = static_cast<std::size_t>(o.rate_hz * o.seconds);
+  const std::size_t capacity = n_obs + kSwaps * 8 + 1000;
+  E2eRecords rec(capacity);
+  std::vector<std::int64_t> swap_published(kSwaps + 2, 0), swap_first_action(kSwaps + 2, 0);
+  // Timing records with their deadlines, collected by the node's policy thread.
+  std::vector<ctl::CycleTiming> timings;
+  timings.reserve(static_cast<std::size_t>(o.rate_hz * (o.seconds + 10 + kSwaps * 0.004)));
+
+  ctl::ControllerConfig c;
+  c.plant = "cartpole";
+  c.rate_hz = o.rate_hz;
+  c.watchdog_periods = 1000;
+  c.domain = domain;
+  c.priority = rt ? kRtPriority : 0;
+  c.cpu = rt ? kRtCpu : -1;
+  c.io_cpu = rt ? kRtCpu : -1;
+  c.transport = transport;
+  c.action_reliable = false;  // real-time QoS: best effort both ways, as the ping-pong
+  ctl::NodeHooks hooks;
+  hooks.on_action_written = [&](const ctl::ActionSample& a, std::int64_t written) {
+    if (a.obs_seq < capacity) {
+      rec.received[a.obs_seq] = a.obs_received_ns;
+      rec.wake[a.obs_seq] = a.cycle_wake_ns;
+      rec.written[a.obs_seq] = written;
+    }
+  };
+  hooks.on_timing = [&](const ctl::CycleTiming& t) {
+    if (timings.size() < timings.capacity()) timings.push_back(t);
+  };
+  std::vector<std::string> log_lines;
+  auto node = std::make_unique<ctl::ControllerNode>(c, [&](const std::string& l) { log_lines.push_back(l); }, hooks);
+  node->set_initial_policy(policy::random_policy(policy::cartpole_spec(), 1));
+
+  // The plant and the trainer.
+  const auto dds_transport = transport == "shm" ? dds::Transport::kShmOnly : dds::Transport::kUdpOnly;
+  auto peer = dds::make_participant(domain, "bench-plant", dds_transport);
+  fdds::TypeSupport obs_type(new msg::ObservationPubSubType());
+  fdds::TypeSupport action_type(new msg::ActionPubSubType());
+  fdds::TypeSupport policy_type(new msg::PolicyPubSubType());
+  obs_type.register_type(peer.get());
+  action_type.register_type(peer.get());
+  policy_type.register_type(peer.get());
+  auto* pub = peer->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  auto* sub = peer->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  auto* obs_writer = pub->create_datawriter(
+      peer->create_topic(dds::observation_topic("cartpole"), obs_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
+      best_effort_writer());
+  auto* policy_writer = pub->create_datawriter(
+      peer->create_topic(dds::kPolicyTopic, policy_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
+      ctl::policy_writer_qos());
+  Listener action_listener([&](fdds::DataReader* r) {
+    msg::Action a;
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&a, &info) == ReturnCode_t::RETCODE_OK) {
+      const std::int64_t now = ctl::monotonic_ns();
+      if (!info.valid_data) continue;
+      if (a.obs_seq() < capacity && rec.arrived[a.obs_seq()] == 0) rec.arrived[a.obs_seq()] = now;
+      const auto v = a.policy_version();
+      if (v >= 2 && v < swap_first_action.size() && swap_first_action[v] == 0) swap_first_action[v] = a.stamp_ns();
+    }
+  });
+  auto* action_reader = sub->create_datareader(
+      peer->create_topic(dds::action_topic("cartpole"), action_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
+      best_effort_reader(), &action_listener);
+
+  node->start();
+  if (!wait_matched([&] { return writer_matches(obs_writer) > 0 && reader_matches(action_reader) > 0 &&
+                                 writer_matches(policy_writer) > 0; }, 15.0)) {
+    throw std::runtime_error("bench controller: DDS discovery between plant and controller timed out (15 s)");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+
+  // The plant publishes one observation per period. With a lead L >= 0 it publishes L
+  // before each controller deadline (the controller's deadlines are whole multiples
+  // of the period), as a sensor sampled in sync with the control cycle; with L < 0
+  // its phase is arbitrary and the wait for the next cycle is anywhere in [0, period).
+  std::atomic<std::uint64_t> seq{0};
+  std::atomic<bool> plant_stop{false};
+  std::thread plant([&] {
+    msg::Observation m;
+    m.plant(msg::kPlantCartpole);
+    m.n_values(4);
+    std::int64_t next = ctl::monotonic_ns() + period;
+    if (o.plant_lead_us >= 0) {
+      next = ctl::PeriodicLoop::first_deadline(next, period) - static_cast<std::int64_t>(o.plant_lead_us * 1000.0);
+    }
+    while (!plant_stop.load()) {
+      sleep_until_ns(next);
+      next += period;
+      const std::uint64_t s = seq.load() + 1;
+      if (s >= capacity) break;
+      const double t = static_cast<double>(s);
+      m.seq(s);
+      m.values()[0] = 0.3 * std::sin(0.01 * t);
+      m.values()[1] = 0.2 * std::cos(0.01 * t);
+      m.values()[2] = 0.1 * std::sin(0.003 * t);
+      m.values()[3] = 0.1 * std::cos(0.003 * t);
+      const std::int64_t stamp = ctl::monotonic_ns();
+      m.stamp_ns(stamp);
+      rec.published[s] = stamp;
+      obs_writer->write(&m);
+      seq.store(s);
+    }
+  });
+
+  // (b) + (c): S seconds of plain control.
+  const std::int64_t control_begin = ctl::monotonic_ns();
+  std::this_thread::sleep_for(std::chrono::duration<double>(o.seconds));
+  const std::int64_t control_end = ctl::monotonic_ns();
+  const std::uint64_t control_last_seq = seq.load();
+
+  // (e): 1,000 swaps, spaced so that each is taken up before the next arrives (the
+  // policy topic keeps only the last sample).
+  const std::int64_t swap_spacing = std::max<std::int64_t>(4 * period, 3'000'000);
+  const std::int64_t swap_begin = ctl::monotonic_ns();
+  std::int64_t next_swap = swap_begin;
+  for (int v = 2; v < kSwaps + 2; ++v) {
+    policy::RandomPolicyOptions ro;
+    ro.version = static_cast<std::uint64_t>(v);
+    auto m = ctl::to_msg(policy::random_policy(policy::cartpole_spec(), static_cast<std::uint64_t>(v), ro));
+    sleep_until_ns(next_swap);
+    next_swap += swap_spacing;
+    swap_published[static_cast<std::size_t>(v)] = ctl::monotonic_ns();
+    policy_writer->write(&m);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const std::int64_t swap_end = ctl::monotonic_ns();
+  plant_stop = true;
+  plant.join();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  node->stop();
+  const auto misses_total = node->loop().misses();
+  peer.reset();  // no listener runs after this
+  node.reset();
+
+  // (b): timing of the control phase and misses of the swap phase.
+  std::vector<std::int64_t> lateness, exec;
+  std::uint64_t control_misses = 0, swap_misses = 0, control_cycles = 0;
+  for (const auto& t : timings) {
+    if (t.deadline_ns >= control_begin && t.deadline_ns < control_end) {
+      lateness.push_back(t.wake_ns - t.deadline_ns);
+      exec.push_back(t.end_ns - t.wake_ns);
+      control_misses += t.missed;
+      ++control_cycles;
+    } else if (t.deadline_ns >= swap_begin && t.deadline_ns < swap_end) {
+      swap_misses += t.missed;
+    }
+  }
+  // (c): per observation of the control phase that got its action back.
+  std::vector<std::int64_t> total, obs_transit, cycle_wait, compute_handoff, action_transit, without_wait;
+  std::uint64_t lost = 0;
+  for (std::size_t s = 1; s <= control_last_seq && s < capacity; ++s) {
+    if (rec.published[s] < control_begin) continue;
+    if (rec.arrived[s] == 0 || rec.written[s] == 0) {
+      ++lost;
+      continue;
+    }
+    total.push_back(rec.arrived[s] - rec.published[s]);
+    obs_transit.push_back(rec.received[s] - rec.published[s]);
+    cycle_wait.push_back(rec.wake[s] - rec.received[s]);
+    compute_handoff.push_back(rec.written[s] - rec.wake[s]);
+    action_transit.push_back(rec.arrived[s] - rec.written[s]);
+    without_wait.push_back(total.back() - cycle_wait.back());
+  }
+  // (e)
+  std::vector<std::int64_t> swap_latency;
+  for (std::size_t v = 2; v < swap_first_action.size(); ++v) {
+    if (swap_first_action[v] != 0 && swap_published[v] != 0) swap_latency.push_back(swap_first_action[v] - swap_published[v]);
+  }
+  const double swap_seconds = static_cast<double>(swap_end - swap_begin) / 1e9;
+  return json{
+      {"controller", {{"lateness_us", percentiles(lateness)}, {"exec_us", percentiles(exec)},
+                      {"misses", control_misses}, {"cycles", control_cycles},
+                      {"misses_per_s", static_cast<double>(control_misses) / o.seconds},
+                      {"misses_whole_run", misses_total}}},
+      {"end_to_end_us", percentiles(total)},
+      {"end_to_end_without_cycle_wait_us", percentiles(without_wait)},
+      {"end_to_end_parts_us", {{"observation_transit", percentiles(obs_transit)},
+                               {"wait_for_cycle", percentiles(cycle_wait)},
+                               {"compute_and_handoff", percentiles(compute_handoff)},
+                               {"action_transit", percentiles(action_transit)}}},
+      {"end_to_end_unanswered", lost},
+      {"swap", {{"swaps_published", kSwaps}, {"swaps_measured", swap_latency.size()},
+                {"latency_us", percentiles(swap_latency)}, {"seconds", swap_seconds},
+                {"controller_misses", swap_misses},
+                {"controller_misses_per_s", static_cast<double>(swap_misses) / swap_seconds}}},
+      {"log", log_lines}};
+}
+
+// (d): raw ping-pong, Observation out and Action back, two participants, same transport and QoS.
+json ping_pong(const Options& o, const std::string& transport, int domain) {
+  const auto dds_transport = transport == "shm" ? dds::Transport::kShmOnly : dds::Transport::kUdpOnly;
+  const auto n = static_cast<std::size_t>(std::min(o.rate_hz * o.seconds, 20000.0));
+  const auto period = static_cast<std::int64_t>(1e9 / o.rate_hz);
+  std::vector<std::int64_t> rtt(n + 1, 0);
+  auto a = dds::make_participant(domain, "bench-ping", dds_transport);
+  auto b = dds::make_participant(domain, "bench-pong", dds_transport);
+  fdds::TypeSupport oa(new msg::ObservationPubSubType()), aa(new msg::ActionPubSubType());
+  fdds::TypeSupport ob(new msg::ObservationPubSubType()), ab(new msg::ActionPubSubType());
+  oa.register_type(a.get());
+  aa.register_type(a.get());
+  ob.register_type(b.get());
+  ab.register_type(b.get());
+  auto* ping_topic_a = a->create_topic("fuzzyrl/bench/ping", oa.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  auto* pong_topic_a = a->create_topic("fuzzyrl/bench/pong", aa.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  auto* ping_topic_b = b->create_topic("fuzzyrl/bench/ping", ob.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  auto* pong_topic_b = b->create_topic("fuzzyrl/bench/pong", ab.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  auto* ping_writer = a->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(ping_topic_a, best_effort_writer());
+  auto* pong_writer = b->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(pong_topic_b, best_effort_writer());
+  Listener ponger([&](fdds::DataReader* r) {
+    msg::Observation m;
+    fdds::SampleInfo info;
+    msg::Action reply;
+    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      reply.obs_seq(m.seq());
+      reply.obs_stamp_ns(m.stamp_ns());
+      reply.n_values(1);
+      pong_writer->write(&reply);
+    }
+  });
+  Listener pinger([&](fdds::DataReader* r) {
+    msg::Action m;
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
+      const std::int64_t now = ctl::monotonic_ns();
+      if (info.valid_data && m.obs_seq() <= n && rtt[m.obs_seq()] == 0) rtt[m.obs_seq()] = now - m.obs_stamp_ns();
+    }
+  });
+  auto* ping_reader = b->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(ping_topic_b, best_effort_reader(), &ponger);
+  auto* pong_reader = a->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(pong_topic_a, best_effort_reader(), &pinger);
+  if (!wait_matched([&] { return writer_matches(ping_writer) > 0 && writer_matches(pong_writer) > 0 &&
+                                 reader_matches(ping_reader) > 0 && reader_matches(pong_reader) > 0; }, 15.0)) {
+    throw std::runtime_error("bench controller: ping-pong discovery timed out (15 s)");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  msg::Observation m;
+  m.plant(msg::kPlantCartpole);
+  m.n_values(4);
+  std::int64_t next = ctl::monotonic_ns();
+  for (std::size_t s = 1; s <= n; ++s) {
+    sleep_until_ns(next);
+    next += period;
+    m.seq(s);
+    m.stamp_ns(ctl::monotonic_ns());
+    ping_writer->write(&m);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  a.reset();
+  b.reset();
+  std::vector<std::int64_t> got;
+  for (std::size_t s = 1; s <= n; ++s) {
+    if (rtt[s] > 0) got.push_back(rtt[s]);
+  }
+  return json{{"round_trip_us", percentiles(got)}, {"sent", n}, {"lost", n - got.size()}};
+}
+
+double ratio(const json& a, const json& b, const char* key) {
+  if (!a.contains(key) || !b.contains(key)) return 0.0;
+  const double den = b[key].get<double>();
+  return den > 0 ? a[key].get<double>() / den : 0.0;
+}
+
+json run_variant(const Options& o, const std::string& transport, bool rt, int domain) {
+  const std::string tuning = rt ? "fifo_pinned" : "normal";
+  progress(transport + "/" + tuning + ": (a) bare loop " + std::to_string(o.seconds) + " s");
+  std::vector<std::string> settings;
+  json bare = bare_loop(o, rt, settings);
+  progress(transport + "/" + tuning + ": (b, c, e) controller " + std::to_string(o.seconds) + " s + " +
+           std::to_string(kSwaps) + " swaps");
+  json ctrl = controller_run(o, rt, transport, domain);
+  progress(transport + "/" + tuning + ": (d) ping-pong");
+  json pp = ping_pong(o, transport, domain);
+  json r{{"transport", transport}, {"tuning", tuning}, {"thread_settings", settings}, {"bare_loop", bare}};
+  r.update(ctrl);
+  r["ping_pong"] = pp;
+  const double lat_ratio = ratio(ctrl["controller"]["lateness_us"], bare["lateness_us"], "p99");
+  const double e2e_ratio = ratio(ctrl["end_to_end_us"], pp["round_trip_us"], "p99");
+  const double e2e_nowait_ratio = ratio(ctrl["end_to_end_without_cycle_wait_us"], pp["round_trip_us"], "p99");
+  const double swap_p99 = ctrl["swap"]["latency_us"].value("p99", 0.0);
+  const double swap_misses_per_s = ctrl["swap"]["controller_misses_per_s"].get<double>();
+  const double bare_misses_per_s = bare["misses_per_s"].get<double>();
+  r["targets"] = {
+      {"lateness_p99_ratio_to_bare", lat_ratio}, {"lateness_p99_within_1_5x", lat_ratio > 0 && lat_ratio <= 1.5},
+      {"swap_misses_per_s", swap_misses_per_s}, {"bare_misses_per_s", bare_misses_per_s},
+      {"swaps_add_no_misses", swap_misses_per_s <= bare_misses_per_s},
+      {"e2e_p99_ratio_to_ping_pong", e2e_ratio}, {"e2e_p99_within_2x", e2e_ratio > 0 && e2e_ratio <= 2.0},
+      {"e2e_without_cycle_wait_p99_ratio_to_ping_pong", e2e_nowait_ratio},
+      {"swap_latency_p99_us", swap_p99}, {"swap_latency_p99_under_5ms", swap_p99 > 0 && swap_p99 < 5000.0}};
+  return r;
+}
+
+void run(const Options& o) {
+  if (!(o.rate_hz > 0 && o.rate_hz <= 20000)) throw UserError("--rate must be in (0, 20000] Hz");
+  if (!(o.seconds > 0 && o.seconds <= 600)) throw UserError("--seconds must be in (0, 600]");
+  if (o.plant_lead_us >= 1e6 / o.rate_hz) throw UserError("--plant-lead-us must be shorter than one period");
+  std::vector<std::string> transports, tunings;
+  if (o.transport == "both") transports = {"shm", "udp"};
+  else if (o.transport == "shm" || o.transport == "udp") transports = {o.transport};
+  else throw UserError("--transport must be shm, udp or both, got '" + o.transport + "'");
+  if (o.tuning == "both") tunings = {"normal", "rt"};
+  else if (o.tuning == "normal" || o.tuning == "rt") tunings = {o.tuning};
+  else throw UserError("--tuning must be normal, rt or both, got '" + o.tuning + "'");
+
+  // Samples must cross the transport even though every participant is in this process.
+  eprosima::fastrtps::LibrarySettingsAttributes lib;
+  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+
+  json runs = json::array();
+  for (const auto& t : transports) {
+    for (const auto& tu : tunings) runs.push_back(run_variant(o, t, tu == "rt", o.domain));
+  }
+  json out{{"command", "bench controller"},
+           {"rate_hz", o.rate_hz},
+           {"seconds", o.seconds},
+           {"swaps", kSwaps},
+           {"plant_lead_us", o.plant_lead_us},
+           {"setup", "one process: controller node (RT, writer, policy/status threads, own participant), plant + "
+                     "trainer participant, ping-pong pair; Fast DDS intraprocess delivery off; observation and "
+                     "action best effort; fifo_pinned = SCHED_FIFO 80, RT and writer threads on CPU 1"},
+           {"runs", runs}};
+  if (o.json) {
+    std::printf("%s\n", out.dump().c_str());
+    return;
+  }
+  for (const auto& r : runs) {
+    std::printf("%s/%s  bare p99 %.1f us misses %llu | ctrl p99 %.1f us exec p99 %.1f us misses %llu | "
+                "e2e p99 %.1f us (w/o cycle wait %.1f) ping-pong p99 %.1f us | swap p99 %.1f us (%zu)\n",
+                r["transport"].get<std::string>().c_str(), r["tuning"].get<std::string>().c_str(),
+                r["bare_loop"]["lateness_us"].value("p99", 0.0), r["bare_loop"]["misses"].get<unsigned long long>(),
+                r["controller"]["lateness_us"].value("p99", 0.0), r["controller"]["exec_us"].value("p99", 0.0),
+                r["controller"]["misses"].get<unsigned long long>(), r["end_to_end_us"].value("p99", 0.0),
+                r["end_to_end_without_cycle_wait_us"].value("p99", 0.0), r["ping_pong"]["round_trip_us"].value("p99", 0.0),
+                r["swap"]["latency_us"].value("p99", 0.0), r["swap"]["swaps_measured"].get<std::size_t>());
+  }
+}
+
+const Registrar kRegistrar{"bench controller", [](CLI::App& app) {
+  // `bench` may be shared with other areas' benchmarks: reuse it if it exists.
+  CLI::App* bench = nullptr;
+  try {
+    bench = app.get_subcommand("bench");
+  } catch (const CLI::OptionNotFound&) {
+    bench = app.add_subcommand("bench", "Benchmarks (each prints one JSON object with --json)");
+    bench->require_subcommand(1);
+  }
+  auto* cmd = bench->add_subcommand("controller", "Real-time controller vs bare loop and raw DDS ping-pong, hot swap");
+  auto o = std::make_shared<Options>();
+  o->domain = dds::domain_from_env(90);
+  cmd->add_option("--rate", o->rate_hz, "controller rate in Hz (default 1000)");
+  cmd->add_option("--seconds", o->seconds, "seconds per measured phase (default 5)");
+  cmd->add_option("--transport", o->transport, "shm, udp or both (default both)");
+  cmd->add_option("--tuning", o->tuning, "normal, rt (SCHED_FIFO + pinning) or both (default both)");
+  cmd->add_option("--domain", o->domain, "DDS domain id (default $FUZZYRL_DOMAIN or 90)");
+  cmd->add_option("--plant-lead-us", o->plant_lead_us,
+                  "plant publishes this long before each controller deadline (default 250); < 0: free phase");
+  cmd->add_flag("--json", o->json, "Print one JSON object");
+  cmd->callback([o] { run(*o); });
+}};
+
+}  // namespace
+}  // namespace fuzzyrl::cli
