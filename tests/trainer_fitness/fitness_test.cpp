@@ -1,0 +1,309 @@
+// Fitness engine: F as the paper defines it, thread-count independence, batching,
+// no allocation in the rollout loop, real-plant rollouts, start states, PSO-P.
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <new>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "plants/dataset/dataset.hpp"
+#include "plants/plant.hpp"
+#include "rt_controller/policy/random_policy.hpp"
+#include "trainer/fitness/fitness.hpp"
+
+// Counts heap allocations of this test binary (all threads).
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace fuzzyrl::trainer {
+namespace {
+
+// A model with random (untrained) networks: the engine's arithmetic is what is tested.
+std::shared_ptr<const WorldModel> random_model(const std::string& plant) {
+  nlohmann::json nets;
+  if (plant == "cartpole") {
+    for (const char* n : {"d_theta", "d_theta_dot", "d_rho", "d_rho_dot"}) {
+      Network net = make_network(6, {16, 16}, 1, OutputKind::kLinear, 7);
+      net.out_scale(0) = 0.05F;  // small changes per step
+      nets[n] = network_to_json(net);
+    }
+    nets["goal"] = network_to_json(make_network(6, {8}, 1, OutputKind::kLogistic, 8));
+  } else {
+    for (const char* n : {"c", "f"}) {
+      Network net = make_network(186, {16}, 1, OutputKind::kLinear, 9);
+      net.in_scale.setConstant(50.0F);
+      net.out_mean(0) = 100.0F;
+      net.out_scale(0) = 10.0F;
+      nets[n] = network_to_json(net);
+    }
+  }
+  const nlohmann::json j{{"format", kModelFormat}, {"format_version", kModelFormatVersion}, {"plant", plant}, {"networks", nets}};
+  return parse_world_model(j.dump(), "random_model.json", plant);
+}
+
+std::vector<policy::CompiledPolicy> random_policies(const policy::PlantSpec& spec, int n) {
+  std::vector<policy::CompiledPolicy> out;
+  policy::RandomPolicyOptions options;
+  if (spec.name == "ib") {
+    options.inputs = {"v@0", "g@0", "h@0", "f@0", "c@0"};
+    options.inputs_per_rule = 2;
+    options.center_low = 0;
+    options.center_high = 100;
+    options.sigma_low = 5;
+    options.sigma_high = 50;
+  } else {
+    options.center_low = -3;
+    options.center_high = 3;
+  }
+  for (int i = 0; i < n; ++i) out.push_back(policy::CompiledPolicy::compile(policy::random_policy(spec, 100 + static_cast<std::uint64_t>(i), options), spec));
+  return out;
+}
+
+std::vector<FitnessResult> run(FitnessEngine& engine, const std::vector<policy::CompiledPolicy>& pols) {
+  std::vector<const policy::CompiledPolicy*> ptrs;
+  for (const auto& p : pols) ptrs.push_back(&p);
+  std::vector<FitnessResult> out(pols.size());
+  engine.evaluate(ptrs, out);
+  return out;
+}
+
+FitnessSetup cart_setup(int threads, int horizon = 60) {
+  FitnessSetup s;
+  s.plant = "cartpole";
+  s.horizon = horizon;
+  s.n_states = 100;
+  s.threads = threads;
+  return s;
+}
+
+const plants::Dataset& ib_data() {
+  static const plants::Dataset d = [] {
+    plants::DatasetConfig c;
+    c.plant = "ib";
+    c.trajectories = 2;
+    c.steps = 80;
+    c.setpoints = {30, 80};
+    c.per_setpoint = 1;
+    std::stringstream csv;
+    plants::generate_dataset(c, csv);
+    return plants::read_dataset(csv, "ib_tiny.csv");
+  }();
+  return d;
+}
+
+std::string ib_data_path() {
+  static const std::string path = [] {
+    const std::string p = std::string(FUZZYRL_BINARY_DIR) + "/ib_tiny.csv";
+    plants::DatasetConfig c;
+    c.plant = "ib";
+    c.trajectories = 2;
+    c.steps = 80;
+    c.setpoints = {30, 80};
+    c.per_setpoint = 1;
+    std::ofstream out(p);
+    plants::generate_dataset(c, out);
+    return p;
+  }();
+  return path;
+}
+
+TEST(Fitness, PaperDefaults) {
+  FitnessSetup s;
+  s.plant = "cartpole";
+  ResolvedSetup r = resolve(s);
+  EXPECT_EQ(r.horizon, 500);
+  EXPECT_DOUBLE_EQ(r.gamma, 0.994);
+  EXPECT_EQ(r.n_states, 100);
+  s.plant = "ib";
+  r = resolve(s);
+  EXPECT_EQ(r.horizon, 100);
+  EXPECT_DOUBLE_EQ(r.gamma, 0.97);
+  s.plant = "mountaincar";
+  EXPECT_THROW(resolve(s), std::invalid_argument);
+}
+
+TEST(Fitness, ModelFitnessIsTheMeanDiscountedReturn) {
+  const auto model = random_model("cartpole");
+  FitnessSetup setup = cart_setup(2, 40);
+  auto engine = make_model_fitness_engine(setup, model);
+  const auto pols = random_policies(policy::cartpole_spec(), 1);
+  const FitnessResult r = run(*engine, pols)[0];
+
+  // The same rollouts one state at a time, written out plainly.
+  const std::vector<double> starts = cartpole_start_states(100, setup.seed, false);
+  auto ws = model->make_workspace(1);
+  double total = 0;
+  int success = 0;
+  for (int s = 0; s < 100; ++s) {
+    std::vector<double> x(starts.begin() + 4 * s, starts.begin() + 4 * s + 4), nx(4);
+    double disc = 1, ret = 0, a = 0, rew = 0;
+    for (int t = 0; t < 40; ++t) {
+      pols[0].evaluate(x, std::span<double>(&a, 1));
+      model->step(*ws, 1, x.data(), &a, nx.data(), &rew);
+      ret += disc * rew;
+      disc *= 0.994;
+      x = nx;
+    }
+    total += ret;
+    success += model->in_goal(x.data()) ? 1 : 0;
+  }
+  EXPECT_NEAR(r.fitness, total / 100, 1e-3 * std::abs(total / 100));
+  EXPECT_NEAR(r.success_rate, success / 100.0, 0.03);
+  EXPECT_LT(r.fitness, 0.0);
+  EXPECT_GE(r.fitness, -1.0 / (1 - 0.994));
+  EXPECT_EQ(engine->evaluations(), 1U);
+}
+
+TEST(Fitness, ResultsDoNotDependOnThreadsOrBatch) {
+  const auto model = random_model("cartpole");
+  const auto pols = random_policies(policy::cartpole_spec(), 7);
+  auto one = make_model_fitness_engine(cart_setup(1), model);
+  auto three = make_model_fitness_engine(cart_setup(3), model);
+  const auto a = run(*one, pols);
+  const auto b = run(*three, pols);
+  for (std::size_t i = 0; i < pols.size(); ++i) {
+    EXPECT_EQ(a[i].fitness, b[i].fitness) << i;
+    EXPECT_EQ(a[i].success_rate, b[i].success_rate) << i;
+    // The same policy alone in a batch gives the same F.
+    const auto alone = run(*three, std::vector<policy::CompiledPolicy>{pols[i]});
+    EXPECT_EQ(alone[0].fitness, a[i].fitness) << i;
+  }
+  // Different policies really differ (the test would be vacuous otherwise).
+  std::set<double> distinct;
+  for (const auto& r : a) distinct.insert(r.fitness);
+  EXPECT_GT(distinct.size(), 3U);
+  EXPECT_EQ(three->evaluations(), 7U + 7U);
+}
+
+TEST(Fitness, TrainAndTestStatesDiffer) {
+  const std::vector<double> train = cartpole_start_states(100, 1, false);
+  const std::vector<double> test = cartpole_start_states(100, 1, true);
+  EXPECT_EQ(train, cartpole_start_states(100, 1, false));
+  EXPECT_NE(train, test);
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_LE(std::abs(train[4 * i]), M_PI);
+    EXPECT_EQ(train[4 * i + 1], 0.0);
+    EXPECT_LE(std::abs(train[4 * i + 2]), 0.5);
+    EXPECT_EQ(train[4 * i + 3], 0.0);
+  }
+  const auto tr = ib_start_rows(ib_data(), 40, 1, false);
+  const auto te = ib_start_rows(ib_data(), 40, 1, true);
+  std::set<std::size_t> all(tr.begin(), tr.end());
+  for (std::size_t r : te) EXPECT_EQ(all.count(r), 0U) << "row " << r << " is in both sets";
+  for (std::size_t r : tr) EXPECT_GE(ib_data().at(r, ib_data().column("step")), 29.0);
+  EXPECT_THROW(ib_start_rows(ib_data(), 1000, 1, false), std::runtime_error);
+}
+
+TEST(Fitness, NoAllocationInTheRolloutLoop) {
+  const auto model = random_model("cartpole");
+  const auto pols = random_policies(policy::cartpole_spec(), 3);
+  auto shorter = make_model_fitness_engine(cart_setup(2, 10), model);
+  auto longer = make_model_fitness_engine(cart_setup(2, 200), model);
+  run(*shorter, pols);  // warm-up: workspaces reach their size
+  run(*longer, pols);
+  std::vector<const policy::CompiledPolicy*> ptrs{&pols[0], &pols[1], &pols[2]};
+  std::vector<FitnessResult> out(3);
+  const long a0 = g_allocations.load();
+  shorter->evaluate(ptrs, out);
+  const long a1 = g_allocations.load();
+  longer->evaluate(ptrs, out);
+  const long a2 = g_allocations.load();
+  // 20x the steps, the same allocations: none happen per step.
+  EXPECT_EQ(a2 - a1, a1 - a0);
+}
+
+TEST(Fitness, RealCartpoleMatchesThePlantLibrary) {
+  FitnessSetup setup = cart_setup(2, 30);
+  setup.real = true;
+  auto engine = make_fitness_engine(setup);
+  const auto pols = random_policies(policy::cartpole_spec(), 2);
+  const auto r = run(*engine, pols);
+  // One state by hand through the plant.
+  const auto plant = plants::make_plant("cartpole");
+  const std::vector<double> starts = cartpole_start_states(100, 1, false);
+  double total = 0;
+  int success = 0;
+  auto state = plant->make_state();
+  for (int s = 0; s < 100; ++s) {
+    plant->set_full_state(*state, std::span<const double>(&starts[4 * s], 4), 0);
+    std::vector<double> obs(starts.begin() + 4 * s, starts.begin() + 4 * s + 4);
+    double a = 0, disc = 1, ret = 0;
+    for (int t = 0; t < 30; ++t) {
+      pols[1].evaluate(obs, std::span<double>(&a, 1));
+      ret += disc * plant->step(*state, std::span<const double>(&a, 1), obs).reward;
+      disc *= 0.994;
+    }
+    total += ret;
+    success += std::abs(obs[0]) < 0.5 && std::abs(obs[2]) < 0.5 ? 1 : 0;
+  }
+  EXPECT_DOUBLE_EQ(r[1].fitness, total / 100);
+  EXPECT_DOUBLE_EQ(r[1].success_rate, success / 100.0);
+}
+
+TEST(Fitness, IbModelAndRealEnginesRun) {
+  FitnessSetup setup;
+  setup.plant = "ib";
+  setup.data_path = ib_data_path();
+  setup.n_states = 20;
+  setup.horizon = 15;
+  setup.threads = 2;
+  auto model_engine = make_model_fitness_engine(setup, random_model("ib"));
+  setup.real = true;
+  auto real1 = make_fitness_engine(setup);
+  setup.threads = 1;
+  auto real2 = make_fitness_engine(setup);
+  const auto pols = random_policies(policy::ib_spec(), 3);
+  const auto m = run(*model_engine, pols);
+  const auto r1 = run(*real1, pols);
+  const auto r2 = run(*real2, pols);
+  for (std::size_t i = 0; i < pols.size(); ++i) {
+    EXPECT_TRUE(std::isfinite(m[i].fitness));
+    EXPECT_LT(r1[i].fitness, 0.0);  // cost is positive in the benchmark
+    EXPECT_EQ(r1[i].fitness, r2[i].fitness);
+    EXPECT_EQ(r1[i].success_rate, 0.0);
+  }
+  // IB needs a data set for its start states.
+  setup.data_path.clear();
+  EXPECT_THROW(make_fitness_engine(setup), std::invalid_argument);
+}
+
+TEST(Fitness, ActionSequencesMatchAStepByStepRollout) {
+  const auto model = random_model("ib");
+  std::vector<double> start(180);
+  ib_window(ib_data(), 50, 0, start.data());
+  const int n = 4, h = 12;
+  std::vector<double> actions(static_cast<std::size_t>(n * h * 3));
+  for (std::size_t i = 0; i < actions.size(); ++i) actions[i] = std::sin(0.7 * static_cast<double>(i));
+  std::vector<double> returns(n);
+  ActionSequenceEvaluator ev(model, 8, h, 0.97);
+  ev.evaluate(start, actions, returns);
+  auto ws = model->make_workspace(1);
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> x = start, nx(180);
+    double ret = 0, disc = 1, rew = 0;
+    for (int k = 0; k < h; ++k) {
+      model->step(*ws, 1, x.data(), &actions[static_cast<std::size_t>((i * h + k) * 3)], nx.data(), &rew);
+      ret += disc * rew;
+      disc *= 0.97;
+      x = nx;
+    }
+    EXPECT_NEAR(returns[static_cast<std::size_t>(i)], ret, 1e-4 * std::abs(ret));
+  }
+  // Different sequences give different returns.
+  EXPECT_NE(returns[0], returns[1]);
+  std::vector<double> wrong(5);
+  EXPECT_THROW(ev.evaluate(start, wrong, returns), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fuzzyrl::trainer

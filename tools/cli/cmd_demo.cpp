@@ -1,0 +1,595 @@
+// `fuzzyrl demo [--plant cartpole|ib] [--quick] [--run-dir DIR]`: the main job (README
+// command 1). Starts, as separate processes on this host, the plant node (real
+// time), the controller and the trainer node (`fuzzyrl trainer run --record`), and
+// watches them: the trainer publishes the exploration policy, records data over DDS,
+// trains the world model, searches with FPSRL and hot-swaps better policies into the
+// running controller while the plant runs. The demo prints progress (phase,
+// evaluations, best model fitness, live penalty per episode, swaps), and at the end a
+// summary per deployed version (live penalty and success rate), swaps, deadline
+// misses and lateness, and writes report.json/report.md and PNG plots into the run
+// folder. Every child is stopped at the end, also on failure (and dies with the demo:
+// PR_SET_PDEATHSIG).
+//
+// Live penalty: steps with reward < 0 in one plant episode (cart-pole: outside the
+// goal |theta| < 0.5, |rho| < 0.5), counted from the plant node's recording, only over
+// complete episodes run entirely by one policy version.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hil/dds_endpoints.hpp"
+#include "idl/dds_participant.hpp"
+#include "idl/topics.hpp"
+#include "tools/cli/command.hpp"
+
+namespace fuzzyrl::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_demo_stop{false};
+void on_demo_signal(int) { g_demo_stop.store(true); }
+
+struct DemoOptions {
+  std::string plant = "cartpole";
+  bool quick = false;
+  std::string run_dir;
+  int domain = -1;
+  std::uint64_t seed = 1;
+  bool json = false;
+  bool no_plots = false;
+};
+
+// Sizes of one demo run.
+struct DemoPlan {
+  int episode_steps = 300;
+  double record_s = 120;
+  int rules = 4, particles = 40, rounds = 8, iterations = 12, states = 50, horizon = 300;
+  int model_epochs = 0, model_patience = 0;
+  std::string topology = "ring";
+  double search_s = 240;
+  int watch_episodes = 5;   // complete episodes under the final policy
+  double deadline_s = 570;  // everything, hard bound
+};
+
+DemoPlan plan_for(bool quick) {
+  DemoPlan p;
+  if (quick) {
+    p.episode_steps = 200;
+    p.record_s = 45;
+    p.rules = 2;
+    p.particles = 30;
+    p.rounds = 4;
+    p.iterations = 8;
+    p.states = 30;
+    p.horizon = 200;
+    p.model_epochs = 150;
+    p.model_patience = 20;
+    p.topology = "star";  // converges within the small budget
+    p.search_s = 60;
+    p.watch_episodes = 3;
+    p.deadline_s = 200;
+  }
+  return p;
+}
+
+double now_s() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
+
+// A child process with its output in files; killed when the demo dies.
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  int status = 0;
+  bool exited = false;
+
+  bool alive() {
+    if (pid <= 0 || exited) return false;
+    int st = 0;
+    const pid_t r = waitpid(pid, &st, WNOHANG);
+    if (r == pid) {
+      exited = true;
+      status = st;
+      return false;
+    }
+    return true;
+  }
+  int exit_code() const { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0); }
+  // SIGTERM, then SIGKILL after `grace_s`.
+  void stop(double grace_s) {
+    if (!alive()) return;
+    kill(pid, SIGTERM);
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(grace_s));
+    while (alive() && Clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (alive()) {
+      kill(pid, SIGKILL);
+      while (alive()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+};
+
+Child spawn(const std::string& name, const std::vector<std::string>& argv, const fs::path& out, const fs::path& err) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed for " + name);
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);
+    const int fo = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fe = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fo >= 0) dup2(fo, 1);
+    if (fe >= 0) dup2(fe, 2);
+    const int devnull = open("/dev/null", O_RDONLY);
+    if (devnull >= 0) dup2(devnull, 0);
+    // Signals the demo blocks or ignores must not stay blocked in the child.
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  std::fprintf(stderr, "demo: started %s (pid %d): %s\n", name.c_str(), pid, argv[0].c_str());
+  return Child{name, pid};
+}
+
+// Reads complete new lines of a growing file.
+class Tail {
+ public:
+  explicit Tail(fs::path path) : path_(std::move(path)) {}
+  std::vector<std::string> lines() {
+    std::vector<std::string> out;
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) return out;
+    in.seekg(static_cast<std::streamoff>(offset_));
+    std::string chunk((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::size_t start = 0;
+    for (;;) {
+      const auto nl = chunk.find('\n', start);
+      if (nl == std::string::npos) break;
+      out.push_back(chunk.substr(start, nl - start));
+      start = nl + 1;
+    }
+    offset_ += start;
+    return out;
+  }
+
+ private:
+  fs::path path_;
+  std::size_t offset_ = 0;
+};
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> f;
+  std::size_t s = 0;
+  for (;;) {
+    const auto c = line.find(',', s);
+    f.push_back(line.substr(s, c == std::string::npos ? std::string::npos : c - s));
+    if (c == std::string::npos) break;
+    s = c + 1;
+  }
+  return f;
+}
+
+// One plant episode as the recording shows it.
+struct Episode {
+  std::uint64_t index = 0;
+  std::uint64_t steps = 0;
+  std::uint64_t penalty = 0;
+  std::uint64_t trailing_goal = 0;
+  std::uint64_t version = 0;
+  bool mixed = false;
+  bool success(std::uint64_t episode_steps) const { return trailing_goal * 4 >= episode_steps; }
+  double end_time = 0;  // plant time at its end (steps * period from the run start)
+};
+
+// Follows the plant node's recording: step rows make episodes.
+class EpisodeTracker {
+ public:
+  EpisodeTracker(fs::path path, std::uint64_t episode_steps, double period)
+      : tail_(std::move(path)), episode_steps_(episode_steps), period_(period) {}
+  // Returns the episodes completed since the last call.
+  std::vector<Episode> poll() {
+    std::vector<Episode> done;
+    for (const auto& line : tail_.lines()) {
+      const auto f = split_csv(line);
+      if (col_.empty()) {
+        for (std::size_t i = 0; i < f.size(); ++i) col_[f[i]] = i;
+        for (const char* need : {"kind", "episode", "reward", "policy_version"}) {
+          if (!col_.count(need)) throw std::runtime_error(std::string("plant recording lacks column '") + need + "'");
+        }
+        continue;
+      }
+      if (f.size() < col_.size() || f[col_["kind"]] != "step") continue;
+      const std::uint64_t ep = std::stoull(f[col_["episode"]]);
+      const double reward = std::stod(f[col_["reward"]]);
+      const std::uint64_t version = std::stoull(f[col_["policy_version"]]);
+      ++total_steps_;
+      if (!current_ || current_->index != ep) {
+        current_ = Episode{};
+        current_->index = ep;
+        current_->version = version;
+      }
+      Episode& e = *current_;
+      if (e.steps > 0 && version != e.version) e.mixed = true;
+      e.version = version;
+      ++e.steps;
+      if (reward < 0) {
+        ++e.penalty;
+        e.trailing_goal = 0;
+      } else {
+        ++e.trailing_goal;
+      }
+      if (e.steps == episode_steps_) {
+        e.end_time = static_cast<double>(total_steps_) * period_;
+        done.push_back(e);
+        all_.push_back(e);
+        current_.reset();
+      }
+    }
+    return done;
+  }
+  const std::vector<Episode>& all() const { return all_; }
+
+ private:
+  Tail tail_;
+  std::map<std::string, std::size_t> col_;
+  std::uint64_t episode_steps_;
+  double period_;
+  std::uint64_t total_steps_ = 0;
+  std::optional<Episode> current_;
+  std::vector<Episode> all_;
+};
+
+// v with `digits` decimals.
+std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+nlohmann::json read_json_file(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) return nullptr;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  // The last non-empty line holds the one JSON object a --json command prints.
+  std::string text = ss.str(), last;
+  std::istringstream lines(text);
+  for (std::string l; std::getline(lines, l);) {
+    if (!l.empty()) last = l;
+  }
+  try {
+    return nlohmann::json::parse(last);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+// Controller statistics from its status topic (latest sample).
+struct StatusWatch {
+  std::mutex mutex;
+  std::optional<msg::ControllerStatus> last;
+};
+
+void run_demo(const DemoOptions& o) {
+  if (o.plant != "cartpole" && o.plant != "ib") throw UserError("--plant must be cartpole or ib, got '" + o.plant + "'");
+  if (o.plant == "ib") {
+    throw UserError("--plant ib: not available yet (needs FGPRL and IB data recording with the latent state; "
+                    "the cart-pole demo is the one this build runs)");
+  }
+  const DemoPlan plan = plan_for(o.quick);
+  const int domain = o.domain >= 0 ? o.domain : dds::domain_from_env(0);
+  const fs::path bin = fs::read_symlink("/proc/self/exe").parent_path();
+  const fs::path controller_exe = bin / "fuzzyrl-controller";
+  const fs::path self_exe = bin / "fuzzyrl";
+  if (!fs::exists(controller_exe)) throw UserError("controller executable not found: " + controller_exe.string() + " (build the fuzzyrl-controller target)");
+  const fs::path config = fs::path(FUZZYRL_SOURCE_DIR) / "config" / "controller" / (o.plant + ".toml");
+  if (!fs::exists(config)) throw UserError("controller config not found: " + config.string());
+  fs::path run = o.run_dir;
+  if (run.empty()) {
+    char stamp[32];
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+    run = fs::path("runs") / ("demo-" + o.plant + "-" + stamp);
+  }
+  fs::create_directories(run);
+  run = fs::absolute(run);
+  const double period = 0.02;
+  std::fprintf(stderr, "demo: %s%s, domain %d, run folder %s\n", o.plant.c_str(), o.quick ? " (quick)" : "", domain,
+               run.c_str());
+
+  struct sigaction sa {};
+  sa.sa_handler = on_demo_signal;
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  g_demo_stop.store(false);
+
+  // Children are stopped in reverse order on every way out of this function.
+  std::vector<Child> children;
+  struct Reaper {
+    std::vector<Child>& c;
+    ~Reaper() {
+      for (auto it = c.rbegin(); it != c.rend(); ++it) it->stop(5.0);
+    }
+  } reaper{children};
+
+  const auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  const std::string dom = std::to_string(domain);
+
+  // The demo listens to the controller's status for its timing figures.
+  auto watch = std::make_shared<StatusWatch>();
+  hil::DdsNode dds_node(domain, "fuzzyrl-demo");
+  dds_node.make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, hil::EndpointQos{true, false, 4},
+                                              [watch, plant = o.plant](const msg::ControllerStatus& s) {
+                                                if (s.plant() != plant) return;
+                                                std::lock_guard lock(watch->mutex);
+                                                watch->last = s;
+                                              });
+
+  // The demo stops both itself; these bounds only matter if it cannot.
+  const double plant_duration = plan.deadline_s + 30;
+  children.push_back(spawn("controller",
+                           {controller_exe.string(), "--config", config.string(), "--domain", dom, "--seconds",
+                            std::to_string(static_cast<int>(plan.deadline_s + 40))},
+                           run / "controller.out", run / "controller.log"));
+  children.push_back(spawn("plant",
+                           {self_exe.string(), "plant", "run", "--plant", o.plant, "--mode", "realtime", "--steps",
+                            std::to_string(plan.episode_steps), "--episodes", "1000000", "--duration",
+                            std::to_string(plant_duration), "--seed", std::to_string(o.seed), "--record",
+                            (run / "plant_record.csv").string(), "--domain", dom, "--discovery-timeout", "30", "--json"},
+                           run / "plant.json", run / "plant.log"));
+  std::vector<std::string> targs{self_exe.string(), "trainer", "run", "--plant", o.plant, "--record",
+                                 std::to_string(plan.record_s), "--run-dir", (run / "trainer").string(), "--domain", dom,
+                                 "--seed", std::to_string(o.seed), "--rules", std::to_string(plan.rules),
+                                 "--particles", std::to_string(plan.particles), "--rounds", std::to_string(plan.rounds),
+                                 "--iterations", std::to_string(plan.iterations), "--states", std::to_string(plan.states),
+                                 "--horizon", std::to_string(plan.horizon), "--topology", plan.topology, "--search-seconds",
+                                 std::to_string(plan.search_s), "--discovery-timeout", "30", "--json"};
+  if (plan.model_epochs > 0) {
+    targs.insert(targs.end(), {"--model-epochs", std::to_string(plan.model_epochs), "--model-patience",
+                               std::to_string(plan.model_patience)});
+  }
+  children.push_back(spawn("trainer", targs, run / "trainer.json", run / "trainer.log"));
+  Child& controller = children[0];
+  Child& plant = children[1];
+  Child& trainer = children[2];
+
+  EpisodeTracker tracker(run / "plant_record.csv", static_cast<std::uint64_t>(plan.episode_steps), period);
+  Tail events(run / "trainer" / "events.jsonl");
+  std::uint64_t final_version = 0;
+  int swaps = 0;
+  bool trainer_done = false;
+  std::string failure;
+  int watched = 0;
+  double trainer_end = 0;
+  while (!g_demo_stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    for (const auto& line : events.lines()) {
+      nlohmann::json e;
+      try {
+        e = nlohmann::json::parse(line);
+      } catch (const std::exception&) {
+        continue;
+      }
+      const std::string ev = e.value("event", "");
+      if (ev == "phase") {
+        std::fprintf(stderr, "demo [%5.1fs] phase: %s\n", elapsed(), e.value("phase", "").c_str());
+      } else if (ev == "recording") {
+        std::fprintf(stderr, "demo [%5.1fs] recording: %s observations\n", elapsed(), e["observations"].dump().c_str());
+      } else if (ev == "recorded") {
+        std::fprintf(stderr, "demo [%5.1fs] recorded %s transitions in %s trajectories\n", elapsed(),
+                     e["rows"].dump().c_str(), e["trajectories"].dump().c_str());
+      } else if (ev == "model") {
+        std::fprintf(stderr, "demo [%5.1fs] world model trained in %.1f s\n", elapsed(), e.value("seconds", 0.0));
+      } else if (ev == "search") {
+        std::fprintf(stderr, "demo [%5.1fs] search: %s evaluations, best model fitness %.2f (active %s)\n", elapsed(),
+                     e["evaluations"].dump().c_str(), e.value("best_model_fitness", 0.0),
+                     e["active_model_fitness"].is_number() ? fixed(e["active_model_fitness"].get<double>(), 2).c_str() : "none");
+      } else if (ev == "live") {
+        final_version = e.value("version", std::uint64_t{0});
+        std::fprintf(stderr, "demo [%5.1fs] version %llu is live in the controller\n", elapsed(),
+                     static_cast<unsigned long long>(final_version));
+      } else if (ev == "not_live") {
+        std::fprintf(stderr, "demo [%5.1fs] version %s NOT live: %s\n", elapsed(), e["version"].dump().c_str(),
+                     e.value("outcome", "").c_str());
+      }
+    }
+    for (const auto& ep : tracker.poll()) {
+      std::fprintf(stderr, "demo [%5.1fs] episode %llu (policy v%llu%s): live penalty %llu/%d%s\n", elapsed(),
+                   static_cast<unsigned long long>(ep.index), static_cast<unsigned long long>(ep.version),
+                   ep.mixed ? ", swapped during it" : "", static_cast<unsigned long long>(ep.penalty), plan.episode_steps,
+                   ep.success(plan.episode_steps) ? ", success" : "");
+      if (trainer_done && !ep.mixed && ep.version == final_version && final_version > 0) ++watched;
+    }
+    if (!trainer_done && !trainer.alive()) {
+      trainer_done = true;
+      trainer_end = elapsed();
+      if (trainer.exit_code() != 0) {
+        failure = "the trainer failed (exit " + std::to_string(trainer.exit_code()) + "), see " + (run / "trainer.log").string();
+        break;
+      }
+      std::fprintf(stderr, "demo [%5.1fs] trainer finished; watching %d episodes of version %llu\n", elapsed(),
+                   plan.watch_episodes, static_cast<unsigned long long>(final_version));
+    }
+    if (trainer_done && watched >= plan.watch_episodes) break;
+    if (!plant.alive()) {
+      failure = "the plant node stopped (exit " + std::to_string(plant.exit_code()) + "), see " + (run / "plant.log").string();
+      break;
+    }
+    if (!controller.alive()) {
+      failure = "the controller stopped (exit " + std::to_string(controller.exit_code()) + "), see " + (run / "controller.log").string();
+      break;
+    }
+    if (elapsed() > plan.deadline_s || (trainer_done && elapsed() - trainer_end > plan.watch_episodes * plan.episode_steps * period * 2 + 15)) {
+      if (!trainer_done) failure = "deadline of " + fixed(plan.deadline_s, 0) + " s reached before the trainer finished";
+      break;
+    }
+  }
+  if (g_demo_stop && failure.empty()) failure = "stopped by a signal";
+
+  // Stop in order: trainer, plant (prints its summary), controller.
+  std::optional<msg::ControllerStatus> status;
+  {
+    std::lock_guard lock(watch->mutex);
+    status = watch->last;
+  }
+  trainer.stop(5.0);
+  plant.stop(10.0);
+  controller.stop(5.0);
+  tracker.poll();
+
+  // ---- summary ----
+  const nlohmann::json plant_summary = read_json_file(run / "plant.json");
+  const nlohmann::json trainer_summary = read_json_file(run / "trainer.json");
+  std::uint64_t explore_version = 0;
+  if (trainer_summary.is_object() && trainer_summary.contains("exploration_version")) {
+    explore_version = trainer_summary["exploration_version"].get<std::uint64_t>();
+  }
+  if (trainer_summary.is_object()) swaps = trainer_summary.value("swaps", 0);
+  std::map<std::uint64_t, std::vector<const Episode*>> by_version;
+  for (const auto& e : tracker.all()) {
+    if (!e.mixed) by_version[e.version].push_back(&e);
+  }
+  nlohmann::json versions = nlohmann::json::array();
+  auto stats = [&](std::uint64_t v) {
+    const auto& eps = by_version[v];
+    double pen = 0, succ = 0;
+    for (const auto* e : eps) {
+      pen += static_cast<double>(e->penalty);
+      succ += e->success(plan.episode_steps) ? 1 : 0;
+    }
+    const double n = static_cast<double>(eps.size());
+    return nlohmann::json{{"version", v}, {"episodes", eps.size()},
+                          {"mean_penalty", eps.empty() ? nlohmann::json(nullptr) : nlohmann::json(pen / n)},
+                          {"success_rate", eps.empty() ? nlohmann::json(nullptr) : nlohmann::json(succ / n)}};
+  };
+  for (const auto& [v, eps] : by_version) {
+    nlohmann::json s = stats(v);
+    s["role"] = v == 0 ? "hold (no policy yet)" : v == explore_version ? "exploration" : v == final_version ? "final" : "intermediate";
+    if (trainer_summary.is_object()) {
+      for (const auto& p : trainer_summary["published"]) {
+        if (p["version"] == v && p.contains("model_fitness")) s["model_fitness"] = p["model_fitness"];
+      }
+    }
+    versions.push_back(s);
+  }
+  nlohmann::json report{{"plant", o.plant}, {"quick", o.quick}, {"domain", domain}, {"run_dir", run.string()},
+                        {"seconds", elapsed()}, {"episode_steps", plan.episode_steps}, {"swaps", swaps},
+                        {"exploration_version", explore_version}, {"final_version", final_version},
+                        {"versions", versions}, {"ok", failure.empty()}};
+  report["exploration_penalty"] = explore_version ? stats(explore_version)["mean_penalty"] : nlohmann::json(nullptr);
+  report["final_penalty"] = final_version && final_version != explore_version ? stats(final_version)["mean_penalty"] : nlohmann::json(nullptr);
+  report["final_success_rate"] = final_version && final_version != explore_version ? stats(final_version)["success_rate"] : nlohmann::json(nullptr);
+  if (!failure.empty()) report["failure"] = failure;
+  if (status) {
+    report["controller"] = {{"cycles", status->cycles()}, {"deadline_misses", status->deadline_misses()},
+                            {"lateness_p50_us", status->lateness_p50_us()}, {"lateness_p99_us", status->lateness_p99_us()},
+                            {"lateness_max_us", status->lateness_max_us()}, {"exec_p99_us", status->exec_p99_us()},
+                            {"rejections", status->rejections()}, {"hold_entries", status->hold_entries()},
+                            {"active_version", status->active_version()}};
+  }
+  if (plant_summary.is_object()) {
+    report["plant"] = {{"steps", plant_summary["steps"]}, {"deadline_misses", plant_summary["deadline_misses"]},
+                       {"stale_steps", plant_summary["stale_steps"]}, {"late_us", plant_summary["late_us"]},
+                       {"e2e_us", plant_summary["e2e_us"]}, {"stop_reason", plant_summary["stop_reason"]}};
+  }
+  if (trainer_summary.is_object()) {
+    report["trainer"] = {{"evaluations", trainer_summary["evaluations"]},
+                         {"best_model_fitness", trainer_summary["best_model_fitness"]},
+                         {"published", trainer_summary["published"]}, {"recorded", trainer_summary.value("recorded", nlohmann::json(nullptr))}};
+  }
+  // Plots (bounded; a failure here is reported, not fatal).
+  nlohmann::json plots = nlohmann::json::array();
+  if (!o.no_plots) {
+    const fs::path script = fs::path(FUZZYRL_SOURCE_DIR) / "tools" / "plots" / "demo_plots.py";
+    const std::string cmd = "timeout 60 /usr/bin/python3 '" + script.string() + "' '" + run.string() + "' > '" +
+                            (run / "plots.log").string() + "' 2>&1";
+    const int rc = std::system(cmd.c_str());
+    for (const char* name : {"live_penalty.png", "learning_curve.png", "swingup.png", "rules.png"}) {
+      if (fs::exists(run / name)) plots.push_back((run / name).string());
+    }
+    if (rc != 0) report["plots_error"] = "plot script failed, see " + (run / "plots.log").string();
+  }
+  report["plots"] = plots;
+  report["report"] = (run / "report.json").string();
+  std::ofstream(run / "report.json") << report.dump(2) << "\n";
+
+  // The human summary (report.md and stderr/stdout).
+  std::ostringstream md;
+  md << "# fuzzyrl demo: " << o.plant << (o.quick ? " (quick)" : "") << "\n\n";
+  md << "Run folder: " << run.string() << "\n\n";
+  md << "| version | role | episodes | mean live penalty (steps of " << plan.episode_steps << ") | success rate | model fitness |\n";
+  md << "|---|---|---|---|---|---|\n";
+  for (const auto& v : versions) {
+    md << "| " << v["version"] << " | " << v["role"].get<std::string>() << " | " << v["episodes"] << " | "
+       << (v["mean_penalty"].is_number() ? fixed(v["mean_penalty"].get<double>(), 1) : "-") << " | "
+       << (v["success_rate"].is_number() ? fixed(v["success_rate"].get<double>(), 2) : "-") << " | "
+       << (v.contains("model_fitness") ? fixed(v["model_fitness"].get<double>(), 2) : "-") << " |\n";
+  }
+  md << "\nSwaps: " << swaps << "\n";
+  if (status) {
+    md << "Controller: " << status->cycles() << " cycles, " << status->deadline_misses() << " deadline misses, lateness p50/p99/max "
+       << fixed(status->lateness_p50_us(), 0) << "/" << fixed(status->lateness_p99_us(), 0) << "/"
+       << fixed(status->lateness_max_us(), 0) << " us\n";
+  }
+  if (plant_summary.is_object()) {
+    md << "Plant node: " << plant_summary["steps"] << " steps, " << plant_summary["deadline_misses"]
+       << " deadline misses, step lateness p50/p99/max " << plant_summary["late_us"].value("p50", nlohmann::json(0)).dump()
+       << "/" << plant_summary["late_us"].value("p99", nlohmann::json(0)).dump() << "/"
+       << plant_summary["late_us"].value("max", nlohmann::json(0)).dump() << " us\n";
+  }
+  md << "Report: " << (run / "report.json").string() << "\n";
+  for (const auto& p : plots) md << "Plot: " << p.get<std::string>() << "\n";
+  if (!failure.empty()) md << "\nFAILED: " << failure << "\n";
+  std::ofstream(run / "report.md") << md.str();
+  if (o.json) {
+    std::fprintf(stderr, "%s", md.str().c_str());
+    std::printf("%s\n", report.dump().c_str());
+  } else {
+    std::printf("%s", md.str().c_str());
+  }
+  if (!failure.empty()) set_exit_code(1);
+}
+
+const Registrar kRegistrar{"demo", [](CLI::App& app) {
+  auto* cmd = app.add_subcommand("demo", "The main demo: plant, controller and trainer as processes; learn and hot-swap");
+  auto o = std::make_shared<DemoOptions>();
+  cmd->add_option("--plant", o->plant, "cartpole (ib: not yet)")->capture_default_str();
+  cmd->add_flag("--quick", o->quick, "a much smaller run (the test suite's)");
+  cmd->add_option("--run-dir", o->run_dir, "run folder (default runs/demo-<plant>-<time>)");
+  cmd->add_option("--domain", o->domain, "DDS domain id (default: FUZZYRL_DOMAIN or 0)");
+  cmd->add_option("--seed", o->seed, "master seed")->capture_default_str();
+  cmd->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
+  cmd->add_flag("--json", o->json, "Print the report as one JSON object");
+  cmd->callback([o] { run_demo(*o); });
+}};
+
+}  // namespace
+}  // namespace fuzzyrl::cli

@@ -1,0 +1,79 @@
+// `fuzzyrl evaluate`: the fitness F of one policy file, on a world model or the real plant.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "rt_controller/policy/compiled_policy.hpp"
+#include "rt_controller/policy/policy_json.hpp"
+#include "tools/cli/command.hpp"
+#include "trainer/fitness/fitness.hpp"
+
+namespace fuzzyrl::cli {
+namespace {
+
+struct Options {
+  trainer::FitnessSetup setup;
+  std::string policy;
+  bool json = false;
+};
+
+void run(Options o) {
+  const policy::PlantSpec* spec = policy::find_plant_spec(o.setup.plant);
+  if (spec == nullptr) throw UserError("--plant: '" + o.setup.plant + "' is neither cartpole nor ib");
+  if (o.setup.real == !o.setup.model_path.empty()) throw UserError("give exactly one of --model MODEL.json and --real");
+  if (o.setup.states != "train" && o.setup.states != "test") throw UserError("--states: '" + o.setup.states + "' is neither train nor test");
+  if (o.setup.plant == "ib" && o.setup.data_path.empty()) throw UserError("--data: the IB draws its start states from a data set");
+  policy::CompiledPolicy compiled;
+  try {
+    const policy::Policy pol = policy::read_policy_file(o.policy);
+    if (pol.plant != o.setup.plant) throw UserError(o.policy + ": policy is for plant '" + pol.plant + "', not '" + o.setup.plant + "'");
+    compiled = policy::CompiledPolicy::compile(pol, *spec);
+  } catch (const UserError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw UserError(e.what());
+  }
+  std::unique_ptr<trainer::FitnessEngine> engine;
+  try {
+    engine = trainer::make_fitness_engine(o.setup);
+  } catch (const std::exception& e) {
+    throw UserError(e.what());
+  }
+  const policy::CompiledPolicy* p = &compiled;
+  trainer::FitnessResult r;
+  engine->evaluate(std::span<const policy::CompiledPolicy* const>(&p, 1), std::span<trainer::FitnessResult>(&r, 1));
+  const trainer::ResolvedSetup res = trainer::resolve(o.setup);
+  if (o.json) {
+    nlohmann::json j{{"fitness", r.fitness},  {"penalty", -r.fitness}, {"success_rate", r.success_rate},
+                     {"states", res.n_states}, {"set", o.setup.states}, {"horizon", res.horizon},
+                     {"gamma", res.gamma},     {"source", o.setup.real ? "real" : "model"}};
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("%s on %s (%s states, %d, T = %d, gamma = %g): F = %.6g, penalty %.6g, success %.1f%%\n",
+                o.policy.c_str(), o.setup.real ? "the real plant" : o.setup.model_path.c_str(), o.setup.states.c_str(),
+                res.n_states, res.horizon, res.gamma, r.fitness, -r.fitness, 100.0 * r.success_rate);
+  }
+}
+
+const Registrar kRegistrar{"evaluate", [](CLI::App& app) {
+  auto* cmd = app.add_subcommand("evaluate", "Fitness F of a policy on a world model (F~) or the real plant (F)");
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--plant", o->setup.plant, "cartpole or ib")->required();
+  cmd->add_option("--policy", o->policy, "Policy file (JSON)")->required();
+  cmd->add_option("--model", o->setup.model_path, "World model file: rollouts through the model");
+  cmd->add_flag("--real", o->setup.real, "Rollouts through the real plant library");
+  cmd->add_option("--states", o->setup.states, "Start-state set: train or test (default train)");
+  cmd->add_option("--data", o->setup.data_path, "Data set CSV (IB start states)");
+  cmd->add_option("--horizon", o->setup.horizon, "Steps T (default: cart-pole 500, IB 100)");
+  cmd->add_option("--gamma", o->setup.gamma, "Discount (default: cart-pole 0.994, IB 0.97)");
+  cmd->add_option("--n-states", o->setup.n_states, "Number of start states (default 100)");
+  cmd->add_option("--seed", o->setup.seed, "Seed of the start states (and real IB noise)");
+  cmd->add_option("--threads", o->setup.threads, "Threads (0 = all cores)");
+  cmd->add_flag("--json", o->json, "Print one JSON object");
+  cmd->callback([o] { run(*o); });
+}};
+
+}  // namespace
+}  // namespace fuzzyrl::cli

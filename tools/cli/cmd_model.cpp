@@ -1,0 +1,124 @@
+// `fuzzyrl model train|eval`: learn a world model from a data set, and measure it.
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "plants/dataset/dataset.hpp"
+#include "tools/cli/command.hpp"
+#include "trainer/model/world_model.hpp"
+
+namespace fuzzyrl::cli {
+namespace {
+
+struct TrainOptions {
+  std::string plant;
+  std::string data;
+  std::string out;
+  std::uint64_t seed = 1;
+  int epochs = 0;
+  int threads = 0;
+  bool json = false;
+};
+
+struct EvalOptions {
+  std::string model;
+  std::string data;
+  int horizon = 0;
+  bool json = false;
+};
+
+plants::Dataset load_data(const std::string& path) {
+  try {
+    return plants::read_dataset(path);
+  } catch (const std::exception& e) {
+    throw UserError(e.what());
+  }
+}
+
+void run_train(const TrainOptions& o) {
+  if (o.plant != "cartpole" && o.plant != "ib") throw UserError("--plant: '" + o.plant + "' is neither cartpole nor ib");
+  const plants::Dataset data = load_data(o.data);
+  trainer::ModelTrainConfig config = trainer::default_train_config(o.plant);
+  config.seed = o.seed;
+  config.threads = o.threads;
+  if (o.epochs > 0) config.net.max_epochs = o.epochs;
+  try {
+    trainer::check_dataset(data, o.plant, o.data);
+  } catch (const std::runtime_error& e) {
+    throw UserError(e.what());
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::fprintf(stderr, "model train: %s, %zu rows, seed %llu\n", o.plant.c_str(), data.rows,
+               static_cast<unsigned long long>(o.seed));
+  const auto model = trainer::train_world_model(data, o.data, config, [](const std::string& line) {
+    std::fprintf(stderr, "model train: %s\n", line.c_str());
+  });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  model->training["seconds"] = seconds;
+  trainer::save_world_model(*model, o.out);
+  std::fprintf(stderr, "model train: wrote %s (%.1f s)\n", o.out.c_str(), seconds);
+  if (o.json) {
+    nlohmann::json j{{"model", o.out}, {"plant", o.plant}, {"seconds", seconds}, {"training", model->training}};
+    std::printf("%s\n", j.dump().c_str());
+  }
+}
+
+void run_eval(const EvalOptions& o) {
+  std::unique_ptr<trainer::WorldModel> model;
+  try {
+    model = trainer::load_world_model(o.model);
+  } catch (const std::runtime_error& e) {
+    throw UserError(e.what());
+  }
+  const plants::Dataset data = load_data(o.data);
+  nlohmann::json result;
+  try {
+    trainer::check_dataset(data, model->plant(), o.data, 2);
+    result = trainer::evaluate_world_model(*model, data, o.horizon);
+  } catch (const std::runtime_error& e) {
+    throw UserError(e.what());
+  }
+  result["model"] = o.model;
+  result["data"] = o.data;
+  if (o.json) {
+    std::printf("%s\n", result.dump().c_str());
+    return;
+  }
+  std::printf("%s model %s on %s (%s rows, open loop K = %d)\n", model->plant().c_str(), o.model.c_str(), o.data.c_str(),
+              result["held_out"].get<bool>() ? "held-out" : "all", result["open_loop_k"].get<int>());
+  std::printf("%-10s %14s %14s %14s\n", "quantity", "one-step rmse", "open-loop rmse", "rmse at K");
+  for (const auto& [name, q] : result["quantities"].items()) {
+    std::printf("%-10s %14.6g %14.6g %14.6g\n", name.c_str(), q["one_step_rmse"].get<double>(),
+                q["open_loop_rmse"].get<double>(), q["open_loop_rmse_at_k"].get<double>());
+  }
+}
+
+const Registrar kRegistrar{"model", [](CLI::App& app) {
+  auto* cmd = app.add_subcommand("model", "Train and evaluate neural world models");
+  cmd->require_subcommand(1);
+
+  auto t = std::make_shared<TrainOptions>();
+  auto* train = cmd->add_subcommand("train", "Learn a world model from a data set (progress on stderr)");
+  train->add_option("--plant", t->plant, "cartpole or ib")->required();
+  train->add_option("--data", t->data, "Data set CSV (fuzzyrl dataset)")->required();
+  train->add_option("--out", t->out, "Model file to write (JSON)")->required();
+  train->add_option("--seed", t->seed, "Seed of the split, initialisation and minibatches");
+  train->add_option("--epochs", t->epochs, "Maximum epochs per network (default: the plant's budget)");
+  train->add_option("--threads", t->threads, "Networks trained in parallel (0 = all cores)");
+  train->add_flag("--json", t->json, "Print one JSON object (the training record)");
+  train->callback([t] { run_train(*t); });
+
+  auto e = std::make_shared<EvalOptions>();
+  auto* eval = cmd->add_subcommand("eval", "One-step and open-loop errors of a model on a data set");
+  eval->add_option("--model", e->model, "Model file (JSON)")->required();
+  eval->add_option("--data", e->data, "Data set CSV")->required();
+  eval->add_option("--horizon", e->horizon, "Open-loop steps K (default 50 cart-pole, 100 IB)");
+  eval->add_flag("--json", e->json, "Print one JSON object");
+  eval->callback([e] { run_eval(*e); });
+}};
+
+}  // namespace
+}  // namespace fuzzyrl::cli

@@ -1,0 +1,85 @@
+// `fuzzyrl trainer run`: the trainer node (trainer/node/trainer_node.hpp) as a process:
+// data from a file or recorded live over DDS under the exploration policy, world
+// models, FPSRL, and hot swaps of better policies into the running controller.
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "idl/dds_participant.hpp"
+#include "tools/cli/command.hpp"
+#include "trainer/node/trainer_node.hpp"
+
+namespace fuzzyrl::cli {
+namespace {
+
+struct TrainerOptions {
+  trainer::TrainerNodeConfig config;
+  int domain = -1;
+  bool offline = false;
+  bool json = false;
+};
+
+void on_signal(int) { trainer::request_trainer_stop(); }
+
+const Registrar kRegistrar{"trainer", [](CLI::App& app) {
+  auto* group = app.add_subcommand("trainer", "The trainer node: learn policies and hot-swap them into the controller");
+  group->require_subcommand(1);
+  auto* cmd = group->add_subcommand("run", "Record or load data, train world models, search policies, publish the better ones");
+  auto o = std::make_shared<TrainerOptions>();
+  auto& c = o->config;
+  cmd->add_option("--plant", c.plant, "cartpole (ib: not yet)")->capture_default_str();
+  cmd->add_option("--method", c.method, "fpsrl (fgprl when available)")->capture_default_str();
+  cmd->add_option("--data", c.data_path, "data set CSV (as written by `fuzzyrl dataset`)");
+  cmd->add_option("--record", c.record_seconds, "record this many seconds of exploration from the live topics");
+  cmd->add_option("--run-dir", c.run_dir, "run folder (data, models, policies, log)")->capture_default_str();
+  cmd->add_option("--domain", o->domain, "DDS domain id (default: FUZZYRL_DOMAIN or 0)");
+  cmd->add_option("--margin", c.margin, "publish when model fitness beats the active policy's by more than this")->capture_default_str();
+  cmd->add_option("--seed", c.seed, "master seed")->capture_default_str();
+  cmd->add_option("--rules", c.rules, "FPSRL rules")->capture_default_str();
+  cmd->add_option("--particles", c.particles, "PSO particles")->capture_default_str();
+  cmd->add_option("--rounds", c.rounds, "search rounds (a publish check after each)")->capture_default_str();
+  cmd->add_option("--iterations", c.iterations, "PSO iterations per round")->capture_default_str();
+  cmd->add_option("--topology", c.topology, "PSO neighbourhood: ring or star")->capture_default_str();
+  cmd->add_option("--search-seconds", c.search_seconds, "wall-time bound of the search (0: none)")->capture_default_str();
+  cmd->add_option("--states", c.n_states, "start states of the model fitness")->capture_default_str();
+  cmd->add_option("--horizon", c.horizon, "rollout horizon of the model fitness (0: paper's)")->capture_default_str();
+  cmd->add_option("--threads", c.threads, "fitness/model threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--model-epochs", c.model_epochs, "world model epochs (0: default)")->capture_default_str();
+  cmd->add_option("--model-patience", c.model_patience, "world model early-stopping patience (0: default)")->capture_default_str();
+  cmd->add_option("--discovery-timeout", c.discovery_timeout_s, "seconds to wait for the controller")->capture_default_str();
+  cmd->add_option("--confirm-timeout", c.confirm_timeout_s, "seconds to wait for a version to go live")->capture_default_str();
+  cmd->add_flag("--offline", o->offline, "no DDS: train and write policies only (with --data)");
+  cmd->add_flag("--json", o->json, "Print the summary as one JSON object");
+  cmd->callback([o] {
+    auto cfg = o->config;
+    cfg.domain = o->domain >= 0 ? o->domain : dds::domain_from_env(0);
+    cfg.publish = !o->offline;
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigaction(SIGTERM, &sa, nullptr);
+    sigaction(SIGINT, &sa, nullptr);
+    nlohmann::json summary;
+    try {
+      summary = trainer::run_trainer(cfg, [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+    } catch (const std::invalid_argument& e) {
+      throw UserError(e.what());
+    }
+    if (o->json) {
+      std::printf("%s\n", summary.dump().c_str());
+    } else {
+      std::printf("run folder: %s\n", cfg.run_dir.c_str());
+      for (const auto& p : summary["published"]) {
+        std::printf("version %s (%s): %s\n", p["version"].dump().c_str(), p["method"].get<std::string>().c_str(),
+                    p["outcome"].get<std::string>().c_str());
+      }
+      std::printf("swaps %d, evaluations %s, best model fitness %s\n", summary["swaps"].get<int>(),
+                  summary["evaluations"].dump().c_str(), summary["best_model_fitness"].dump().c_str());
+    }
+  });
+}};
+
+}  // namespace
+}  // namespace fuzzyrl::cli

@@ -1,0 +1,173 @@
+#!/usr/bin/python3
+"""Plots of one `fuzzyrl demo` run folder (run with /usr/bin/python3: it has matplotlib).
+
+  demo_plots.py RUN_DIR
+
+Writes into RUN_DIR:
+  live_penalty.png    live penalty per plant episode over plant time, one colour per
+                      policy version, the swaps marked
+  learning_curve.png  the trainer's best model fitness over evaluations (curve.csv)
+  swingup.png         theta and rho over the best complete episode of the final policy
+  rules.png           the final policy's membership functions, one panel per input
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+PERIOD = 0.02
+
+
+def load_steps(path):
+    """Step rows of the plant recording: (episode, version, reward, theta, rho)."""
+    rows = []
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            if r["kind"] != "step":
+                continue
+            rows.append((int(r["episode"]), int(r["policy_version"]), float(r["reward"]),
+                         float(r["obs_theta"]), float(r["obs_rho"])))
+    return rows
+
+
+def main(run):
+    # The demo runs this before it writes report.json: the figures come from the
+    # trainer's summary and the recording itself.
+    summary_path = os.path.join(run, "trainer", "summary.json")
+    summary = json.load(open(summary_path)) if os.path.exists(summary_path) else {}
+    report = {"exploration_version": summary.get("exploration_version"),
+              "trainer": {"published": summary.get("published", [])}}
+    final = summary.get("active_version") or 0
+    steps = load_steps(os.path.join(run, "plant_record.csv"))
+    # Episode length: the most common number of steps per episode.
+    counts = {}
+    for ep, *_ in steps:
+        counts[ep] = counts.get(ep, 0) + 1
+    lengths = {}
+    for n in counts.values():
+        lengths[n] = lengths.get(n, 0) + 1
+    steps_per_episode = max(lengths, key=lambda n: (lengths[n], n)) if lengths else 1
+
+    # Episodes and swaps from the recording.
+    episodes = []  # (end_time, episode, version, penalty, mixed)
+    swaps = []     # (time, version)
+    cur = None
+    last_version = None
+    for i, (ep, v, rew, th, rho) in enumerate(steps):
+        t = (i + 1) * PERIOD
+        if last_version is not None and v != last_version:
+            swaps.append((t, v))
+        last_version = v
+        if cur is None or cur["ep"] != ep:
+            cur = {"ep": ep, "v": v, "n": 0, "pen": 0, "mixed": False, "theta": [], "rho": []}
+        if cur["n"] > 0 and v != cur["v"]:
+            cur["mixed"] = True
+        cur["v"] = v
+        cur["n"] += 1
+        cur["pen"] += 1 if rew < 0 else 0
+        cur["theta"].append(th)
+        cur["rho"].append(rho)
+        if cur["n"] == steps_per_episode:
+            episodes.append((t, ep, v, cur["pen"], cur["mixed"], cur["theta"], cur["rho"]))
+            cur = None
+
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    versions = sorted({e[2] for e in episodes})
+    cmap = plt.get_cmap("viridis", max(2, len(versions)))
+    for k, v in enumerate(versions):
+        pts = [(e[0], e[3]) for e in episodes if e[2] == v and not e[4]]
+        if pts:
+            x, y = zip(*pts)
+            role = "exploration" if v == report.get("exploration_version") else ("hold" if v == 0 else "")
+            ax.plot(x, y, "o", color=cmap(k), label=f"v{v} {role}".strip())
+    mixed = [(e[0], e[3]) for e in episodes if e[4]]
+    if mixed:
+        x, y = zip(*mixed)
+        ax.plot(x, y, "x", color="grey", label="swap during episode")
+    for t, v in swaps:
+        ax.axvline(t, color="red", lw=0.8, ls="--")
+        ax.text(t, steps_per_episode * 1.01, f"v{v}", color="red", fontsize=8, ha="center")
+    ax.set_xlabel("plant time [s]")
+    ax.set_ylabel(f"live penalty [steps outside the goal of {steps_per_episode}]")
+    ax.set_ylim(0, steps_per_episode * 1.08)
+    ax.set_title("Live penalty per episode; red: policy swaps")
+    ax.legend(fontsize=8, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(os.path.join(run, "live_penalty.png"), dpi=110)
+    plt.close(fig)
+
+    curve_path = os.path.join(run, "trainer", "curve.csv")
+    if os.path.exists(curve_path):
+        ev, best, mean = [], [], []
+        with open(curve_path, newline="") as f:
+            for r in csv.DictReader(f):
+                ev.append(int(r["evaluations"]))
+                best.append(float(r["best"]))
+                mean.append(float(r["mean"]))
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.plot(ev, best, label="best so far")
+        ax.plot(ev, mean, alpha=0.5, label="swarm mean")
+        for p in report.get("trainer", {}).get("published", []):
+            if "evaluations" in p and "model_fitness" in p:
+                ax.plot(p["evaluations"], p["model_fitness"], "r*", ms=10)
+        ax.set_xlabel("policy evaluations")
+        ax.set_ylabel("model fitness F~")
+        ax.set_title("FPSRL learning curve (stars: published)")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(os.path.join(run, "learning_curve.png"), dpi=110)
+        plt.close(fig)
+
+    cands = [e for e in episodes if e[2] == final and not e[4]] or [e for e in episodes if not e[4]]
+    if cands:
+        e = min(cands, key=lambda e: e[3])
+        t = np.arange(len(e[5])) * PERIOD
+        fig, ax = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+        ax[0].plot(t, e[5])
+        ax[0].axhspan(-0.5, 0.5, color="green", alpha=0.15)
+        ax[0].set_ylabel("theta [rad]")
+        ax[0].set_title(f"Episode {e[1]} under policy v{e[2]} (penalty {e[3]})")
+        ax[1].plot(t, e[6])
+        ax[1].axhspan(-0.5, 0.5, color="green", alpha=0.15)
+        ax[1].set_ylabel("rho [m]")
+        ax[1].set_xlabel("time [s]")
+        fig.tight_layout()
+        fig.savefig(os.path.join(run, "swingup.png"), dpi=110)
+        plt.close(fig)
+
+    pol_path = os.path.join(run, "trainer", "policies", f"v{final}.json")
+    if final and os.path.exists(pol_path):
+        pol = json.load(open(pol_path))
+        bases = pol["rule_bases"]
+        inputs = []
+        for b in bases:
+            for r in b["rules"]:
+                for d in r["dims"]:
+                    if d["input"] not in inputs:
+                        inputs.append(d["input"])
+        fig, axes = plt.subplots(len(inputs), 1, figsize=(7, 2 * max(1, len(inputs))), squeeze=False)
+        for i, name in enumerate(inputs):
+            ax = axes[i][0]
+            dims = [(k, r["output"], d) for b in bases for k, r in enumerate(b["rules"]) for d in r["dims"] if d["input"] == name]
+            lo = min(d["center"] - 3 * d["sigma"] for _, _, d in dims)
+            hi = max(d["center"] + 3 * d["sigma"] for _, _, d in dims)
+            x = np.linspace(lo, hi, 400)
+            for k, out, d in dims:
+                ax.plot(x, np.exp(-(x - d["center"]) ** 2 / (2 * d["sigma"] ** 2)), label=f"rule {k + 1} (out {out:+.2f})")
+            ax.set_ylabel(name)
+            ax.legend(fontsize=7, loc="upper right")
+        axes[0][0].set_title(f"Final policy v{final}: memberships (alpha {bases[0]['alpha']:.2f})")
+        fig.tight_layout()
+        fig.savefig(os.path.join(run, "rules.png"), dpi=110)
+        plt.close(fig)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

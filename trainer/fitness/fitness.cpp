@@ -1,0 +1,406 @@
+// The fitness engines: model rollouts (cart-pole, IB) and real-plant rollouts.
+#include "trainer/fitness/fitness.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+#include "plants/plant.hpp"
+#include "trainer/fitness/thread_pool.hpp"
+
+namespace fuzzyrl::trainer {
+namespace {
+
+constexpr int kIbHistory = 30;
+constexpr int kIbObs = 6;
+constexpr int kIbWindow = kIbHistory * kIbObs;
+constexpr int kMaxBlock = 64;  // start states per task, at most
+
+std::uint64_t splitmix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+// Uniform [0, 1) from 53 bits, our own mapping so every platform draws the same.
+double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+const policy::PlantSpec& spec_of(const std::string& plant) {
+  const policy::PlantSpec* spec = policy::find_plant_spec(plant);
+  if (spec == nullptr) throw std::invalid_argument("unknown plant '" + plant + "' (known: cartpole, ib)");
+  return *spec;
+}
+
+bool is_test(const FitnessSetup& setup) {
+  if (setup.states == "train") return false;
+  if (setup.states == "test") return true;
+  throw std::invalid_argument("states: '" + setup.states + "' is neither 'train' nor 'test'");
+}
+
+// Per-policy F from per-rollout returns, summed in start-state order.
+void reduce(std::span<const double> returns, std::span<const unsigned char> success, std::size_t n_policies,
+            std::size_t n_states, std::span<FitnessResult> out) {
+  for (std::size_t p = 0; p < n_policies; ++p) {
+    double sum = 0.0;
+    std::size_t ok = 0;
+    for (std::size_t s = 0; s < n_states; ++s) {
+      sum += returns[p * n_states + s];
+      ok += success[p * n_states + s];
+    }
+    out[p].fitness = sum / static_cast<double>(n_states);
+    out[p].success_rate = static_cast<double>(ok) / static_cast<double>(n_states);
+  }
+}
+
+void check_batch(const policy::PlantSpec& spec, std::span<const policy::CompiledPolicy* const> policies,
+                 std::span<FitnessResult> out) {
+  if (out.size() != policies.size()) {
+    throw std::invalid_argument("evaluate: " + std::to_string(policies.size()) + " policies but " +
+                                std::to_string(out.size()) + " result slots");
+  }
+  for (std::size_t i = 0; i < policies.size(); ++i) {
+    if (policies[i] == nullptr) throw std::invalid_argument("evaluate: policy " + std::to_string(i) + " is null");
+    if (policies[i]->input_count() != spec.inputs.size() || policies[i]->action_count() != spec.actions.size()) {
+      throw std::invalid_argument("evaluate: policy " + std::to_string(i) + " is not compiled for plant '" + spec.name + "'");
+    }
+  }
+}
+
+// Start states in the model's layout (and for the real IB the full states).
+struct Starts {
+  std::vector<double> model;  // n x state_size
+  std::vector<double> full;   // IB only: n x full_state_size
+  std::size_t full_size = 0;
+  int n = 0;
+};
+
+Starts make_starts(const FitnessSetup& setup, const ResolvedSetup& r, bool need_full, const plants::Plant* plant) {
+  Starts st;
+  st.n = r.n_states;
+  const bool test = is_test(setup);
+  if (setup.plant == "cartpole") {
+    st.model = cartpole_start_states(r.n_states, setup.seed, test);
+    st.full = st.model;
+    st.full_size = 4;
+    return st;
+  }
+  if (setup.data_path.empty()) throw std::invalid_argument("IB start states come from a data set: give its path (--data)");
+  const plants::Dataset data = plants::read_dataset(setup.data_path);
+  check_dataset(data, "ib", setup.data_path);
+  const std::vector<std::size_t> rows = ib_start_rows(data, r.n_states, setup.seed, test);
+  const std::vector<TrajectoryRange> trajs = trajectories(data);
+  std::vector<std::size_t> begin_of(data.rows);
+  for (const TrajectoryRange& t : trajs) std::fill(begin_of.begin() + static_cast<std::ptrdiff_t>(t.begin), begin_of.begin() + static_cast<std::ptrdiff_t>(t.end), t.begin);
+  st.model.resize(rows.size() * kIbWindow);
+  for (std::size_t i = 0; i < rows.size(); ++i) ib_window(data, rows[i], begin_of[rows[i]], &st.model[i * kIbWindow]);
+  if (need_full) {
+    const std::vector<std::string> names = plant->full_state_names();
+    st.full_size = names.size();
+    std::vector<int> cols;
+    for (const std::string& name : names) {
+      const int c = data.column("full_" + name);
+      if (c < 0) throw std::runtime_error(setup.data_path + ": missing column 'full_" + name + "' (the real IB restarts from it)");
+      cols.push_back(c);
+    }
+    st.full.resize(rows.size() * st.full_size);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      for (std::size_t k = 0; k < cols.size(); ++k) st.full[i * st.full_size + k] = data.at(rows[i], cols[k]);
+    }
+  }
+  return st;
+}
+
+// ---------------------------------------------------------------------------
+// Model rollouts
+// ---------------------------------------------------------------------------
+class ModelEngine final : public FitnessEngine {
+ public:
+  ModelEngine(const FitnessSetup& setup, std::shared_ptr<const WorldModel> model)
+      : spec_(spec_of(setup.plant)), model_(std::move(model)), r_(resolve(setup)), pool_(r_.threads) {
+    starts_ = make_starts(setup, r_, false, nullptr);
+    ss_ = model_->state_size();
+    as_ = model_->action_size();
+    if (ss_ != spec_.inputs.size() || as_ != spec_.actions.size()) {
+      throw std::invalid_argument("model state/action sizes do not match plant '" + spec_.name + "'");
+    }
+    for (int w = 0; w < pool_.size(); ++w) workers_.push_back(make_worker());
+  }
+
+  const policy::PlantSpec& spec() const override { return spec_; }
+  std::uint64_t evaluations() const override { return evaluations_.load(); }
+
+  void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) override {
+    check_batch(spec_, policies, out);
+    const std::size_t n_states = static_cast<std::size_t>(starts_.n);
+    const std::size_t blocks = (n_states + static_cast<std::size_t>(r_.block) - 1) / static_cast<std::size_t>(r_.block);
+    returns_.assign(policies.size() * n_states, 0.0);
+    success_.assign(policies.size() * n_states, 0);
+    // Scratch for the largest policy, grown here (outside the rollout loop).
+    std::size_t scratch = 0;
+    for (const policy::CompiledPolicy* p : policies) scratch = std::max(scratch, p->batch_scratch_size(static_cast<std::size_t>(r_.block)));
+    for (Worker& w : workers_) {
+      if (w.scratch.size() < scratch) w.scratch.resize(scratch);
+    }
+    pool_.run(policies.size() * blocks, [&](std::size_t task, int worker) {
+      const std::size_t p = task / blocks;
+      const std::size_t b = task % blocks;
+      const std::size_t first = b * static_cast<std::size_t>(r_.block);
+      const std::size_t n = std::min(static_cast<std::size_t>(r_.block), n_states - first);
+      rollout(*policies[p], first, n, workers_[static_cast<std::size_t>(worker)], &returns_[p * n_states + first],
+              &success_[p * n_states + first]);
+    });
+    reduce(returns_, success_, policies.size(), n_states, out);
+    evaluations_ += policies.size();
+  }
+
+ private:
+  struct Worker {
+    std::unique_ptr<ModelWorkspace> ws;
+    std::vector<double> cur, next, actions, rewards, scratch;
+  };
+
+  Worker make_worker() const {
+    Worker w;
+    w.ws = model_->make_workspace(r_.block);
+    const auto b = static_cast<std::size_t>(r_.block);
+    w.cur.resize(b * ss_);
+    w.next.resize(b * ss_);
+    w.actions.resize(b * as_);
+    w.rewards.resize(b);
+    return w;
+  }
+
+  // T steps of n start states under one policy. No allocation.
+  void rollout(const policy::CompiledPolicy& pol, std::size_t first, std::size_t n, Worker& w, double* ret,
+               unsigned char* success) const {
+    std::copy_n(starts_.model.begin() + static_cast<std::ptrdiff_t>(first * ss_), n * ss_, w.cur.begin());
+    std::fill(ret, ret + n, 0.0);
+    double discount = 1.0;
+    double* cur = w.cur.data();
+    double* next = w.next.data();
+    for (int t = 0; t < r_.horizon; ++t) {
+      pol.evaluate_batch(cur, n, ss_, w.actions.data(), w.scratch);
+      model_->step(*w.ws, static_cast<int>(n), cur, w.actions.data(), next, w.rewards.data());
+      for (std::size_t i = 0; i < n; ++i) ret[i] += discount * w.rewards[i];
+      discount *= r_.gamma;
+      std::swap(cur, next);
+    }
+    for (std::size_t i = 0; i < n; ++i) success[i] = model_->in_goal(cur + i * ss_) ? 1 : 0;
+  }
+
+  const policy::PlantSpec& spec_;
+  std::shared_ptr<const WorldModel> model_;
+  ResolvedSetup r_;
+  ThreadPool pool_;
+  Starts starts_;
+  std::size_t ss_ = 0;
+  std::size_t as_ = 0;
+  std::vector<Worker> workers_;
+  std::vector<double> returns_;
+  std::vector<unsigned char> success_;
+  std::atomic<std::uint64_t> evaluations_{0};
+};
+
+// ---------------------------------------------------------------------------
+// Real-plant rollouts
+// ---------------------------------------------------------------------------
+class RealEngine final : public FitnessEngine {
+ public:
+  explicit RealEngine(const FitnessSetup& setup)
+      : spec_(spec_of(setup.plant)), plant_(plants::make_plant(setup.plant)), r_(resolve(setup)), pool_(r_.threads),
+        seed_(setup.seed) {
+    starts_ = make_starts(setup, r_, true, plant_.get());
+    ib_ = setup.plant == "ib";
+    const std::vector<std::string>& obs = plant_->observation_names();
+    // Where each observation goes in the policy input (IB: lag 0 of the window).
+    for (const std::string& name : obs) {
+      const int idx = spec_.input_index(ib_ ? name + "@0" : name);
+      if (idx < 0) throw std::runtime_error("plant observation '" + name + "' is not a policy input of '" + spec_.name + "'");
+      obs_to_input_.push_back(idx);
+    }
+    for (int w = 0; w < pool_.size(); ++w) {
+      Worker wk;
+      wk.state = plant_->make_state();
+      wk.inputs.resize(spec_.inputs.size());
+      wk.window_next.resize(spec_.inputs.size());
+      wk.obs.resize(obs.size());
+      wk.action.resize(spec_.actions.size());
+      workers_.push_back(std::move(wk));
+    }
+  }
+
+  const policy::PlantSpec& spec() const override { return spec_; }
+  std::uint64_t evaluations() const override { return evaluations_.load(); }
+
+  void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) override {
+    check_batch(spec_, policies, out);
+    const auto n_states = static_cast<std::size_t>(starts_.n);
+    returns_.assign(policies.size() * n_states, 0.0);
+    success_.assign(policies.size() * n_states, 0);
+    pool_.run(policies.size() * n_states, [&](std::size_t task, int worker) {
+      const std::size_t p = task / n_states;
+      const std::size_t s = task % n_states;
+      rollout(*policies[p], s, workers_[static_cast<std::size_t>(worker)], returns_[task], success_[task]);
+    });
+    reduce(returns_, success_, policies.size(), n_states, out);
+    evaluations_ += policies.size();
+  }
+
+ private:
+  struct Worker {
+    std::unique_ptr<plants::PlantState> state;
+    std::vector<double> inputs, window_next, obs, action;
+  };
+
+  void rollout(const policy::CompiledPolicy& pol, std::size_t s, Worker& w, double& ret, unsigned char& success) const {
+    const std::span<const double> full(&starts_.full[s * starts_.full_size], starts_.full_size);
+    plant_->set_full_state(*w.state, full, splitmix(seed_ ^ splitmix(s + 1)));
+    std::copy_n(&starts_.model[s * spec_.inputs.size()], spec_.inputs.size(), w.inputs.begin());
+    double discount = 1.0;
+    ret = 0.0;
+    for (int t = 0; t < r_.horizon; ++t) {
+      pol.evaluate(w.inputs, w.action);
+      const plants::StepResult res = plant_->step(*w.state, w.action, w.obs);
+      ret += discount * res.reward;
+      discount *= r_.gamma;
+      if (ib_) {
+        // Shift the window one lag older, then the new observation at lag 0.
+        std::copy(w.inputs.begin(), w.inputs.end() - kIbObs, w.window_next.begin() + kIbObs);
+        std::swap(w.inputs, w.window_next);
+      }
+      for (std::size_t j = 0; j < w.obs.size(); ++j) w.inputs[static_cast<std::size_t>(obs_to_input_[j])] = w.obs[j];
+    }
+    success = !ib_ && std::abs(w.inputs[0]) < 0.5 && std::abs(w.inputs[2]) < 0.5 ? 1 : 0;
+  }
+
+  const policy::PlantSpec& spec_;
+  std::unique_ptr<plants::Plant> plant_;
+  ResolvedSetup r_;
+  ThreadPool pool_;
+  std::uint64_t seed_;
+  Starts starts_;
+  bool ib_ = false;
+  std::vector<int> obs_to_input_;
+  std::vector<Worker> workers_;
+  std::vector<double> returns_;
+  std::vector<unsigned char> success_;
+  std::atomic<std::uint64_t> evaluations_{0};
+};
+
+}  // namespace
+
+ResolvedSetup resolve(const FitnessSetup& setup) {
+  ResolvedSetup r;
+  const bool cart = setup.plant == "cartpole";
+  if (!cart && setup.plant != "ib") throw std::invalid_argument("unknown plant '" + setup.plant + "' (known: cartpole, ib)");
+  r.horizon = setup.horizon > 0 ? setup.horizon : (cart ? 500 : 100);
+  r.gamma = setup.gamma > 0 ? setup.gamma : (cart ? 0.994 : 0.97);
+  if (setup.horizon < 0) throw std::invalid_argument("horizon must be positive, got " + std::to_string(setup.horizon));
+  if (!(setup.gamma >= 0 && setup.gamma <= 1)) throw std::invalid_argument("gamma must be in (0, 1], got " + std::to_string(setup.gamma));
+  if (setup.n_states <= 0) throw std::invalid_argument("n_states must be positive, got " + std::to_string(setup.n_states));
+  r.n_states = setup.n_states;
+  r.threads = setup.threads > 0 ? setup.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  // Equal blocks of at most kMaxBlock states: depends on n_states only.
+  const int blocks = (r.n_states + kMaxBlock - 1) / kMaxBlock;
+  r.block = (r.n_states + blocks - 1) / blocks;
+  return r;
+}
+
+std::unique_ptr<FitnessEngine> make_fitness_engine(const FitnessSetup& setup) {
+  (void)is_test(setup);
+  if (setup.real || setup.model_path.empty()) return std::make_unique<RealEngine>(setup);
+  std::shared_ptr<const WorldModel> model = load_world_model(setup.model_path, setup.plant);
+  return std::make_unique<ModelEngine>(setup, std::move(model));
+}
+
+std::unique_ptr<FitnessEngine> make_model_fitness_engine(const FitnessSetup& setup,
+                                                         std::shared_ptr<const WorldModel> model) {
+  if (!model) throw std::invalid_argument("make_model_fitness_engine: no model");
+  if (model->plant() != setup.plant) {
+    throw std::invalid_argument("model is for plant '" + model->plant() + "', setup for '" + setup.plant + "'");
+  }
+  return std::make_unique<ModelEngine>(setup, std::move(model));
+}
+
+std::vector<double> cartpole_start_states(int n, std::uint64_t seed, bool test) {
+  // Two fixed streams: "train" and "test" differ in a constant mixed into the seed.
+  std::mt19937_64 rng(splitmix(seed ^ (test ? 0x7465737400000000ULL : 0x747261696E000000ULL)));
+  std::vector<double> s(static_cast<std::size_t>(n) * 4, 0.0);
+  for (int i = 0; i < n; ++i) {
+    s[static_cast<std::size_t>(i) * 4 + 0] = -std::numbers::pi + 2.0 * std::numbers::pi * unit(rng);
+    s[static_cast<std::size_t>(i) * 4 + 2] = -0.5 + unit(rng);
+  }
+  return s;
+}
+
+std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::uint64_t seed, bool test) {
+  std::vector<std::size_t> eligible;
+  for (const TrajectoryRange& t : trajectories(data)) {
+    for (std::size_t r = t.begin + kIbHistory - 1; r < t.end; ++r) eligible.push_back(r);
+  }
+  const auto need = 2 * static_cast<std::size_t>(n);
+  if (eligible.size() < need) {
+    throw std::runtime_error("data set has " + std::to_string(eligible.size()) + " rows with a full 30-step history; " +
+                             std::to_string(need) + " are needed for disjoint train and test start states");
+  }
+  std::mt19937_64 rng(splitmix(seed ^ 0x6962737461727473ULL));
+  // Fisher-Yates with our own index mapping (portable), only as far as needed.
+  for (std::size_t i = 0; i < need; ++i) {
+    const std::size_t j = i + static_cast<std::size_t>(unit(rng) * static_cast<double>(eligible.size() - i));
+    std::swap(eligible[i], eligible[std::min(j, eligible.size() - 1)]);
+  }
+  const std::size_t off = test ? static_cast<std::size_t>(n) : 0;
+  return {eligible.begin() + static_cast<std::ptrdiff_t>(off), eligible.begin() + static_cast<std::ptrdiff_t>(off + static_cast<std::size_t>(n))};
+}
+
+// ---------------------------------------------------------------------------
+// PSO-P
+// ---------------------------------------------------------------------------
+ActionSequenceEvaluator::ActionSequenceEvaluator(std::shared_ptr<const WorldModel> model, int max_sequences, int horizon,
+                                                 double gamma)
+    : model_(std::move(model)), capacity_(max_sequences), horizon_(horizon), gamma_(gamma) {
+  if (!model_) throw std::invalid_argument("ActionSequenceEvaluator: no model");
+  if (max_sequences <= 0 || horizon <= 0) throw std::invalid_argument("ActionSequenceEvaluator: max_sequences and horizon must be positive");
+  ws_ = model_->make_workspace(capacity_);
+  const auto cap = static_cast<std::size_t>(capacity_);
+  cur_.resize(cap * model_->state_size());
+  next_.resize(cur_.size());
+  act_.resize(cap * model_->action_size());
+  reward_.resize(cap);
+}
+
+void ActionSequenceEvaluator::evaluate(std::span<const double> start_state, std::span<const double> actions,
+                                       std::span<double> returns) {
+  const std::size_t ss = model_->state_size();
+  const std::size_t as = model_->action_size();
+  const std::size_t n = returns.size();
+  const auto h = static_cast<std::size_t>(horizon_);
+  if (start_state.size() != ss) throw std::invalid_argument("start state has " + std::to_string(start_state.size()) + " values, expected " + std::to_string(ss));
+  if (n > static_cast<std::size_t>(capacity_)) throw std::invalid_argument("more sequences than max_sequences");
+  if (actions.size() != n * h * as) throw std::invalid_argument("actions has " + std::to_string(actions.size()) + " values, expected n x horizon x action_size = " + std::to_string(n * h * as));
+  for (std::size_t i = 0; i < n; ++i) std::copy(start_state.begin(), start_state.end(), cur_.begin() + static_cast<std::ptrdiff_t>(i * ss));
+  std::fill(returns.begin(), returns.end(), 0.0);
+  double discount = 1.0;
+  for (std::size_t k = 0; k < h; ++k) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < as; ++j) act_[i * as + j] = actions[(i * h + k) * as + j];
+    }
+    model_->step(*ws_, static_cast<int>(n), cur_.data(), act_.data(), next_.data(), reward_.data());
+    for (std::size_t i = 0; i < n; ++i) returns[i] += discount * reward_[i];
+    discount *= gamma_;
+    std::swap(cur_, next_);
+  }
+}
+
+void rollout_action_sequences(std::shared_ptr<const WorldModel> model, std::span<const double> start_state, int n,
+                              int horizon, double gamma, std::span<const double> actions, std::span<double> returns) {
+  ActionSequenceEvaluator ev(std::move(model), n, horizon, gamma);
+  ev.evaluate(start_state, actions, returns.first(static_cast<std::size_t>(n)));
+}
+
+}  // namespace fuzzyrl::trainer

@@ -1,0 +1,130 @@
+#pragma once
+// The fitness of the paper's equations (1) and (2):
+//   F(pi) = (1/|S|) sum_{s in S} sum_{k=0}^{T-1} gamma^k r_k,
+// by Monte Carlo rollouts from a fixed set S of start states, through a world model
+// (F~) or through the real plant library (F).
+//
+// Paper defaults (gamma = 0 / horizon = 0 select them): cart-pole T = 500,
+// gamma = 0.994; IB T = 100, gamma = 0.97.
+// Start states: cart-pole theta ~ U[-pi, pi], theta_dot = 0, rho ~ U[-0.5, 0.5],
+// rho_dot = 0, drawn from two fixed streams derived from `seed` ("train" and "test"
+// sets are different). IB: rows of the data set with a full 30-step history, a
+// seeded shuffle of them; train is the first n_states, test the next n_states, so
+// the two never share a row. The real IB restarts from the row's full_* state
+// (Plant::set_full_state) with a noise seed derived from (seed, state index), the
+// same for every policy (common random numbers make policies comparable).
+// Cart-pole success: in the goal region (|theta| < 0.5, |rho| < 0.5) at the end of
+// the horizon; the IB has no success criterion (success_rate 0).
+//
+// Batching and threads: evaluate() runs policies x start states as tasks of one
+// policy and a fixed block of start states (the block size depends only on
+// n_states), each task stepping its block together: the policy's evaluate_batch and
+// the model networks' matrix products on column batches, in workspaces allocated
+// when the engine is built (the rollout loop does not allocate). Tasks run on a
+// thread pool of `threads` threads. A policy's F depends only on the policy and the
+// setup, not on the thread count or the other policies in the batch.
+//
+// Thread contract: an engine is used by one thread at a time (evaluate() uses the
+// engine's own pool internally). Construction loads files and throws
+// std::runtime_error / std::invalid_argument naming the problem.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "rt_controller/policy/compiled_policy.hpp"
+#include "rt_controller/policy/policy.hpp"
+#include "trainer/model/world_model.hpp"
+
+namespace fuzzyrl::trainer {
+
+struct FitnessResult {
+  double fitness = 0;
+  double success_rate = 0;
+};
+
+struct FitnessSetup {
+  std::string plant;            // "cartpole" or "ib"
+  std::string model_path;       // world model file; empty => real plant
+  bool real = false;            // true: the real plant library (model_path ignored)
+  std::string data_path;        // IB: start states (and their full state for --real)
+  std::string states = "train"; // or "test"
+  int horizon = 0;              // 0 => paper default
+  double gamma = 0;             // 0 => paper default
+  int n_states = 100;
+  std::uint64_t seed = 1;
+  int threads = 0;              // 0 => all cores
+};
+
+class FitnessEngine {
+ public:
+  virtual ~FitnessEngine() = default;
+  virtual const policy::PlantSpec& spec() const = 0;
+  // out[i] = F(policies[i]). Every policy must be compiled for spec().
+  virtual void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) = 0;
+  // Policy evaluations of F so far (one per policy per evaluate()).
+  virtual std::uint64_t evaluations() const = 0;
+};
+
+std::unique_ptr<FitnessEngine> make_fitness_engine(const FitnessSetup& setup);
+
+// Extra knobs and figures of an engine (what make_fitness_engine() resolved).
+struct ResolvedSetup {
+  int horizon = 0;
+  double gamma = 0;
+  int n_states = 0;
+  int threads = 0;
+  int block = 0;  // start states per task
+};
+ResolvedSetup resolve(const FitnessSetup& setup);
+
+// The same with a model already in memory (tests, benchmarks, experiments that
+// train and evaluate in one process); setup.model_path and setup.real are ignored.
+std::unique_ptr<FitnessEngine> make_model_fitness_engine(const FitnessSetup& setup,
+                                                         std::shared_ptr<const WorldModel> model);
+
+// ---------------------------------------------------------------------------
+// Start states
+// ---------------------------------------------------------------------------
+// Cart-pole: n x 4 (theta, theta_dot, rho, rho_dot), row-major.
+std::vector<double> cartpole_start_states(int n, std::uint64_t seed, bool test);
+
+// IB: the chosen data-set rows (n for "train" or "test", see above).
+std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::uint64_t seed, bool test);
+
+// ---------------------------------------------------------------------------
+// PSO-P: open-loop action sequences on the model, no policy.
+// ---------------------------------------------------------------------------
+// From one start state (model state layout: cart-pole 4 values, IB the 180-value
+// window; model_state_of_row() builds it from a data-set row), rolls out n action
+// sequences at once through the model and writes each one's discounted return
+// sum_{k<horizon} gamma^k r_k into returns[i].
+//   actions: n x horizon x action_size, row-major (sequence i, step k, action j at
+//            (i * horizon + k) * action_size + j), in the plant's action units.
+// Construct once (it allocates its workspace for up to max_sequences), then call
+// evaluate() as often as needed: evaluate() does not allocate. One thread per
+// evaluator; the model may be shared.
+class ActionSequenceEvaluator {
+ public:
+  ActionSequenceEvaluator(std::shared_ptr<const WorldModel> model, int max_sequences, int horizon, double gamma);
+  int horizon() const { return horizon_; }
+  std::size_t action_size() const { return model_->action_size(); }
+  // Throws std::invalid_argument on wrong sizes (checked before any work).
+  void evaluate(std::span<const double> start_state, std::span<const double> actions, std::span<double> returns);
+
+ private:
+  std::shared_ptr<const WorldModel> model_;
+  int capacity_;
+  int horizon_;
+  double gamma_;
+  std::unique_ptr<ModelWorkspace> ws_;
+  std::vector<double> cur_, next_, act_, reward_;
+};
+
+// One-shot form of ActionSequenceEvaluator (allocates).
+void rollout_action_sequences(std::shared_ptr<const WorldModel> model, std::span<const double> start_state, int n,
+                              int horizon, double gamma, std::span<const double> actions, std::span<double> returns);
+
+}  // namespace fuzzyrl::trainer

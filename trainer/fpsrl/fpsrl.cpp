@@ -1,0 +1,119 @@
+// FPSRL driver: decode, compile, score the swarm; data ranges; feature-list files.
+#include "trainer/fpsrl/fpsrl.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+namespace fuzzyrl::trainer {
+
+FpsrlResult run_fpsrl(const FlatEncoding& encoding, const policy::PlantSpec& spec, const PolicyBatchFitness& fitness,
+                      const PsoConfig& pso, std::span<const double> initial) {
+  const std::size_t dim = encoding.dimension();
+  std::vector<policy::CompiledPolicy> compiled;
+  std::vector<const policy::CompiledPolicy*> pointers;
+  const auto batch = [&](std::span<const double> positions, std::span<double> out) {
+    const std::size_t n = out.size();
+    compiled.clear();
+    compiled.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      compiled.push_back(policy::CompiledPolicy::compile(encoding.decode(positions.subspan(i * dim, dim)), spec));
+    }
+    pointers.resize(n);
+    for (std::size_t i = 0; i < n; ++i) pointers[i] = &compiled[i];
+    fitness(pointers, out);
+  };
+  FpsrlResult result;
+  result.search = pso_maximize(encoding.bounds(), batch, pso, initial);
+  result.policy = encoding.decode(result.search.best_position);
+  result.fitness = result.search.best_fitness;
+  return result;
+}
+
+std::vector<ValueRange> observed_input_ranges(const plants::Dataset& data, const policy::PlantSpec& spec) {
+  if (data.rows == 0) throw std::invalid_argument("data set has no rows");
+  std::vector<ValueRange> ranges;
+  ranges.reserve(spec.inputs.size());
+  for (const std::string& input : spec.inputs) {
+    const std::string obs = observation_of_input(input);
+    const int col = data.column(obs);
+    if (col < 0) throw std::invalid_argument("data set has no column '" + obs + "' (needed for input '" + input + "')");
+    ValueRange r{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (std::size_t row = 0; row < data.rows; ++row) {
+      const double v = data.at(row, col);
+      r.low = std::min(r.low, v);
+      r.high = std::max(r.high, v);
+    }
+    ranges.push_back(r);
+  }
+  return ranges;
+}
+
+FeatureLists read_feature_lists(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the feature list file");
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::runtime_error(path + ": not JSON: " + e.what());
+  }
+  const auto field = [&](const char* name) -> const nlohmann::json& {
+    if (!j.is_object() || !j.contains(name)) throw std::runtime_error(path + ": " + name + ": missing");
+    return j.at(name);
+  };
+  if (field("format") != kFeaturesFormat) {
+    throw std::runtime_error(path + ": format: expected \"" + std::string(kFeaturesFormat) + "\", got " +
+                             field("format").dump());
+  }
+  if (field("format_version") != kFeaturesFormatVersion) {
+    throw std::runtime_error(path + ": format_version: expected " + std::to_string(kFeaturesFormatVersion) + ", got " +
+                             field("format_version").dump());
+  }
+  FeatureLists lists;
+  if (!field("plant").is_string()) throw std::runtime_error(path + ": plant: not a string");
+  lists.plant = field("plant").get<std::string>();
+  const policy::PlantSpec* spec = policy::find_plant_spec(lists.plant);
+  if (spec == nullptr) throw std::runtime_error(path + ": plant: unknown plant '" + lists.plant + "'");
+  const nlohmann::json& features = field("features");
+  for (const policy::ActionSpec& action : spec->actions) {
+    const std::string where = path + ": features." + action.name;
+    if (!features.is_object() || !features.contains(action.name) || !features.at(action.name).is_array()) {
+      throw std::runtime_error(where + ": missing or not a list");
+    }
+    std::vector<std::string> names;
+    for (const auto& item : features.at(action.name)) {
+      if (!item.is_string() || spec->input_index(item.get<std::string>()) < 0) {
+        throw std::runtime_error(where + ": " + item.dump() + " is not an input of plant '" + lists.plant + "'");
+      }
+      names.push_back(item.get<std::string>());
+    }
+    lists.per_action.push_back(std::move(names));
+  }
+  return lists;
+}
+
+void write_feature_lists(const FeatureLists& lists, const std::string& path) {
+  const policy::PlantSpec* spec = policy::find_plant_spec(lists.plant);
+  if (spec == nullptr || spec->actions.size() != lists.per_action.size()) {
+    throw std::invalid_argument("feature lists do not match the actions of plant '" + lists.plant + "'");
+  }
+  nlohmann::json features = nlohmann::json::object();
+  for (std::size_t a = 0; a < lists.per_action.size(); ++a) features[spec->actions[a].name] = lists.per_action[a];
+  const nlohmann::json j{{"format", kFeaturesFormat},
+                         {"format_version", kFeaturesFormatVersion},
+                         {"plant", lists.plant},
+                         {"features", features}};
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write the feature lists to '" + path + "'");
+  out << j.dump(2) << '\n';
+  if (!out) throw std::runtime_error("error while writing the feature lists to '" + path + "'");
+}
+
+}  // namespace fuzzyrl::trainer

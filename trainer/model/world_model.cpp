@@ -1,0 +1,881 @@
+// World models: data-set checks, the cart-pole and IB models, training, files, eval.
+#include "trainer/model/world_model.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <mutex>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "plants/ib/ib_steering.hpp"
+
+namespace fuzzyrl::trainer {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kIbHistory = 30;
+constexpr int kIbObs = 6;  // v, g, h, p, c, f
+constexpr int kIbWindow = kIbHistory * kIbObs;
+constexpr int kIbNetInputs = kIbWindow + 3 + 3;  // window, action, new steerings
+constexpr int kCartInputs = 6;                    // sin, cos, theta_dot, rho, rho_dot, force
+constexpr double kMaxForce = 30.0;
+constexpr double kGoal = 0.5;
+
+const std::array<const char*, 4> kCartState{"theta", "theta_dot", "rho", "rho_dot"};
+const std::array<const char*, 6> kIbObsNames{"v", "g", "h", "p", "c", "f"};
+const std::array<const char*, 3> kIbActions{"delta_v", "delta_g", "delta_h"};
+
+double wrap(double a) {
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a < 0) a += 2.0 * kPi;
+  return a - kPi;
+}
+
+std::vector<std::string> required_columns(const std::string& plant) {
+  std::vector<std::string> cols{"traj", "step"};
+  if (plant == "cartpole") {
+    for (const char* s : kCartState) cols.emplace_back(s);
+    cols.emplace_back("force");
+    for (const char* s : kCartState) cols.push_back(std::string("next_") + s);
+  } else if (plant == "ib") {
+    for (const char* s : kIbObsNames) cols.emplace_back(s);
+    for (const char* s : kIbActions) cols.emplace_back(s);
+    for (const char* s : kIbObsNames) cols.push_back(std::string("next_") + s);
+  } else {
+    throw std::runtime_error("unknown plant '" + plant + "' (known: cartpole, ib)");
+  }
+  cols.emplace_back("reward");
+  return cols;
+}
+
+int col(const plants::Dataset& d, const std::string& name) {
+  const int c = d.column(name);
+  if (c < 0) throw std::runtime_error("data set has no column '" + name + "'");
+  return c;
+}
+
+// Trajectory indices held out for validation: a seeded shuffle, at least one.
+std::vector<int> held_out_trajectories(std::size_t count, double fraction, std::uint64_t seed) {
+  std::vector<int> ids(count);
+  for (std::size_t i = 0; i < count; ++i) ids[i] = static_cast<int>(i);
+  std::mt19937_64 rng(seed * 0x2545F4914F6CDD1DULL + 7);
+  std::shuffle(ids.begin(), ids.end(), rng);
+  const auto n_val = std::clamp<std::size_t>(static_cast<std::size_t>(std::lround(fraction * static_cast<double>(count))), 1, count - 1);
+  ids.resize(n_val);
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+// ---------------------------------------------------------------------------
+// Cart-pole
+// ---------------------------------------------------------------------------
+class CartpoleWorkspace final : public ModelWorkspace {
+ public:
+  CartpoleWorkspace(int width, int capacity) : in(kCartInputs, capacity), mlp(width, capacity) {
+    for (MatrixF& o : out) o.resize(1, capacity);
+  }
+  int capacity() const override { return static_cast<int>(in.cols()); }
+  MatrixF in;
+  std::array<MatrixF, 5> out;  // the four changes, then the goal probability
+  MlpWorkspace mlp;
+};
+
+// Clipping box of the predicted state (data support).
+struct CartSupport {
+  bool clip = false;
+  std::array<double, 4> lo{};
+  std::array<double, 4> hi{};
+};
+
+class CartpoleModel final : public WorldModel {
+ public:
+  using Support = CartSupport;
+
+  CartpoleModel(std::array<Network, 4> deltas, Network goal, CartpoleReward reward = CartpoleReward::kExact,
+                Support support = {})
+      : nets_(std::move(deltas)), goal_(std::move(goal)), reward_(reward), support_(support) {
+    for (std::size_t i = 0; i < 4; ++i) check_shape(nets_[i], OutputKind::kLinear, kCartState[i]);
+    check_shape(goal_, OutputKind::kLogistic, "goal");
+    for (std::size_t i = 0; i < 4; ++i) {
+      fused_[i] = FusedNetwork(nets_[i]);
+      width_ = std::max(width_, fused_[i].max_width());
+    }
+    fused_goal_ = FusedNetwork(goal_);
+    width_ = std::max(width_, fused_goal_.max_width());
+  }
+
+  const std::string& plant() const override { return plant_; }
+  std::size_t state_size() const override { return 4; }
+  std::size_t action_size() const override { return 1; }
+  std::vector<std::string> predicted() const override { return {"theta", "theta_dot", "rho", "rho_dot", "goal"}; }
+
+  std::unique_ptr<ModelWorkspace> make_workspace(int capacity) const override {
+    return std::make_unique<CartpoleWorkspace>(width_, capacity);
+  }
+
+  void step(ModelWorkspace& base, int n, const double* states, const double* actions, double* next,
+            double* rewards) const override {
+    auto& ws = static_cast<CartpoleWorkspace&>(base);
+    for (int i = 0; i < n; ++i) {
+      const double* s = states + 4 * i;
+      ws.in(0, i) = static_cast<float>(std::sin(s[0]));
+      ws.in(1, i) = static_cast<float>(std::cos(s[0]));
+      ws.in(2, i) = static_cast<float>(s[1]);
+      ws.in(3, i) = static_cast<float>(s[2]);
+      ws.in(4, i) = static_cast<float>(s[3]);
+      ws.in(5, i) = static_cast<float>(std::clamp(actions[i], -kMaxForce, kMaxForce));
+    }
+    const auto in = ws.in.leftCols(n);
+    for (std::size_t k = 0; k < 4; ++k) fused_[k].forward(in, ws.mlp, ws.out[k].leftCols(n));
+    fused_goal_.forward(in, ws.mlp, ws.out[4].leftCols(n));
+    for (int i = 0; i < n; ++i) {
+      const double* s = states + 4 * i;
+      double* o = next + 4 * i;
+      o[0] = wrap(s[0] + static_cast<double>(ws.out[0](0, i)));
+      o[1] = s[1] + static_cast<double>(ws.out[1](0, i));
+      o[2] = s[2] + static_cast<double>(ws.out[2](0, i));
+      o[3] = s[3] + static_cast<double>(ws.out[3](0, i));
+      if (support_.clip) {
+        // theta wraps (the data covers the whole circle); the others stay in support.
+        for (std::size_t k = 1; k < 4; ++k) o[k] = std::clamp(o[k], support_.lo[k], support_.hi[k]);
+      }
+      const double p_goal = static_cast<double>(ws.out[4](0, i));
+      const bool inside = in_goal(o);
+      switch (reward_) {
+        case CartpoleReward::kExact: rewards[i] = inside ? 0.0 : -1.0; break;
+        case CartpoleReward::kGoalGated: rewards[i] = (inside ? p_goal : 0.0) - 1.0; break;
+        case CartpoleReward::kGoalNetwork: rewards[i] = p_goal - 1.0; break;
+      }
+    }
+  }
+
+  bool in_goal(const double* state) const override {
+    return std::abs(state[0]) < kGoal && std::abs(state[2]) < kGoal;
+  }
+
+  double flops_per_step() const override {
+    double f = fused_goal_.flops_per_sample();
+    for (const FusedNetwork& net : fused_) f += net.flops_per_sample();
+    return f;
+  }
+
+  nlohmann::json networks_json() const override {
+    nlohmann::json j;
+    for (std::size_t i = 0; i < 4; ++i) j[std::string("d_") + kCartState[i]] = network_to_json(nets_[i]);
+    j["goal"] = network_to_json(goal_);
+    return j;
+  }
+
+  nlohmann::json options_json() const override {
+    nlohmann::json j{{"reward", cartpole_reward_name(reward_)}};
+    if (support_.clip) j["support"] = {{"lo", support_.lo}, {"hi", support_.hi}};
+    return j;
+  }
+
+  std::unique_ptr<CartpoleModel> with_reward(CartpoleReward reward) const {
+    auto m = std::make_unique<CartpoleModel>(nets_, goal_, reward, support_);
+    m->training = training;
+    return m;
+  }
+
+  static void check_shape(const Network& net, OutputKind kind, const std::string& name) {
+    if (net.inputs() != kCartInputs || net.outputs() != 1 || net.output != kind) {
+      throw std::runtime_error("network '" + name + "' must map " + std::to_string(kCartInputs) + " inputs to 1 " +
+                               (kind == OutputKind::kLinear ? "linear" : "logistic") + " output");
+    }
+  }
+
+ private:
+  std::string plant_ = "cartpole";
+  std::array<Network, 4> nets_;
+  Network goal_;
+  std::array<FusedNetwork, 4> fused_;
+  FusedNetwork fused_goal_;
+  CartpoleReward reward_;
+  Support support_;
+  int width_ = 1;
+};
+
+// Per state variable: the range over the rows' states and next states, widened by
+// `margin` of its width on both sides.
+CartpoleModel::Support cart_support(const plants::Dataset& d, const std::vector<std::size_t>& rows, double margin) {
+  CartpoleModel::Support sp;
+  if (margin < 0 || rows.empty()) return sp;
+  sp.clip = true;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const int c = col(d, kCartState[k]);
+    const int cn = col(d, std::string("next_") + kCartState[k]);
+    double lo = d.at(rows[0], c), hi = lo;
+    for (std::size_t r : rows) {
+      lo = std::min({lo, d.at(r, c), d.at(r, cn)});
+      hi = std::max({hi, d.at(r, c), d.at(r, cn)});
+    }
+    const double w = std::max(hi - lo, 1e-6);
+    sp.lo[k] = lo - margin * w;
+    sp.hi[k] = hi + margin * w;
+  }
+  return sp;
+}
+
+// ---------------------------------------------------------------------------
+// Industrial Benchmark
+// ---------------------------------------------------------------------------
+class IbWorkspace final : public ModelWorkspace {
+ public:
+  IbWorkspace(int width, int capacity) : in(kIbNetInputs, capacity), c(1, capacity), f(1, capacity), mlp(width, capacity) {}
+  int capacity() const override { return static_cast<int>(in.cols()); }
+  MatrixF in;
+  MatrixF c;
+  MatrixF f;
+  MlpWorkspace mlp;
+};
+
+// Network inputs of one state: the window, the clipped action, the new steerings.
+template <typename Col>
+void ib_inputs(const double* window, const double* action, Col&& in) {
+  for (int j = 0; j < kIbWindow; ++j) in(j) = static_cast<float>(window[j]);
+  const double a0 = std::clamp(action[0], -1.0, 1.0);
+  const double a1 = std::clamp(action[1], -1.0, 1.0);
+  const double a2 = std::clamp(action[2], -1.0, 1.0);
+  in(kIbWindow + 0) = static_cast<float>(a0);
+  in(kIbWindow + 1) = static_cast<float>(a1);
+  in(kIbWindow + 2) = static_cast<float>(a2);
+  in(kIbWindow + 3) = static_cast<float>(plants::ib_next_velocity(window[0], a0));
+  in(kIbWindow + 4) = static_cast<float>(plants::ib_next_gain(window[1], a1));
+  in(kIbWindow + 5) = static_cast<float>(plants::ib_next_shift(window[2], a2));
+}
+
+class IbModel final : public WorldModel {
+ public:
+  IbModel(Network c, Network f) : c_(std::move(c)), f_(std::move(f)) {
+    check_shape(c_, "c");
+    check_shape(f_, "f");
+    fused_c_ = FusedNetwork(c_);
+    fused_f_ = FusedNetwork(f_);
+    width_ = std::max(fused_c_.max_width(), fused_f_.max_width());
+  }
+
+  const std::string& plant() const override { return plant_; }
+  std::size_t state_size() const override { return kIbWindow; }
+  std::size_t action_size() const override { return 3; }
+  std::vector<std::string> predicted() const override { return {"c", "f", "reward"}; }
+
+  std::unique_ptr<ModelWorkspace> make_workspace(int capacity) const override {
+    return std::make_unique<IbWorkspace>(width_, capacity);
+  }
+
+  void step(ModelWorkspace& base, int n, const double* states, const double* actions, double* next,
+            double* rewards) const override {
+    auto& ws = static_cast<IbWorkspace&>(base);
+    for (int i = 0; i < n; ++i) ib_inputs(states + kIbWindow * i, actions + 3 * i, ws.in.col(i));
+    const auto in = ws.in.leftCols(n);
+    fused_c_.forward(in, ws.mlp, ws.c.leftCols(n));
+    fused_f_.forward(in, ws.mlp, ws.f.leftCols(n));
+    for (int i = 0; i < n; ++i) {
+      const double* s = states + kIbWindow * i;
+      double* o = next + kIbWindow * i;
+      // Consumption and fatigue are non-negative in the benchmark; a network may
+      // undershoot slightly near zero.
+      const double c = std::max(0.0, static_cast<double>(ws.c(0, i)));
+      const double f = std::max(0.0, static_cast<double>(ws.f(0, i)));
+      o[0] = plants::ib_next_velocity(s[0], actions[3 * i]);
+      o[1] = plants::ib_next_gain(s[1], actions[3 * i + 1]);
+      o[2] = plants::ib_next_shift(s[2], actions[3 * i + 2]);
+      o[3] = s[3];
+      o[4] = c;
+      o[5] = f;
+      std::copy(s, s + (kIbWindow - kIbObs), o + kIbObs);
+      rewards[i] = -c - 3.0 * f;
+    }
+  }
+
+  bool in_goal(const double* /*state*/) const override { return false; }
+  double flops_per_step() const override { return fused_c_.flops_per_sample() + fused_f_.flops_per_sample(); }
+
+  nlohmann::json networks_json() const override { return {{"c", network_to_json(c_)}, {"f", network_to_json(f_)}}; }
+
+  static void check_shape(const Network& net, const std::string& name) {
+    if (net.inputs() != kIbNetInputs || net.outputs() != 1 || net.output != OutputKind::kLinear) {
+      throw std::runtime_error("network '" + name + "' must map " + std::to_string(kIbNetInputs) +
+                               " inputs to 1 linear output");
+    }
+  }
+
+ private:
+  std::string plant_ = "ib";
+  Network c_;
+  Network f_;
+  FusedNetwork fused_c_;
+  FusedNetwork fused_f_;
+  int width_ = 1;
+};
+
+// ---------------------------------------------------------------------------
+// Training data
+// ---------------------------------------------------------------------------
+struct Split {
+  std::vector<std::size_t> train_rows;
+  std::vector<std::size_t> val_rows;
+  std::vector<std::size_t> row_traj_begin;  // per data row: first row of its trajectory
+  std::vector<int> val_trajs;
+};
+
+Split split_rows(const plants::Dataset& data, double fraction, std::uint64_t seed) {
+  const std::vector<TrajectoryRange> trajs = trajectories(data);
+  Split s;
+  s.val_trajs = held_out_trajectories(trajs.size(), fraction, seed);
+  s.row_traj_begin.resize(data.rows);
+  for (std::size_t t = 0; t < trajs.size(); ++t) {
+    const bool val = std::binary_search(s.val_trajs.begin(), s.val_trajs.end(), static_cast<int>(t));
+    for (std::size_t r = trajs[t].begin; r < trajs[t].end; ++r) {
+      s.row_traj_begin[r] = trajs[t].begin;
+      (val ? s.val_rows : s.train_rows).push_back(r);
+    }
+  }
+  return s;
+}
+
+// Inputs of the model networks for the given rows (one column per row).
+MatrixF cart_inputs(const plants::Dataset& d, const std::vector<std::size_t>& rows) {
+  const int th = col(d, "theta"), td = col(d, "theta_dot"), rh = col(d, "rho"), rd = col(d, "rho_dot"), fo = col(d, "force");
+  MatrixF x(kCartInputs, static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto c = static_cast<Eigen::Index>(i);
+    const std::size_t r = rows[i];
+    x(0, c) = static_cast<float>(std::sin(d.at(r, th)));
+    x(1, c) = static_cast<float>(std::cos(d.at(r, th)));
+    x(2, c) = static_cast<float>(d.at(r, td));
+    x(3, c) = static_cast<float>(d.at(r, rh));
+    x(4, c) = static_cast<float>(d.at(r, rd));
+    x(5, c) = static_cast<float>(std::clamp(d.at(r, fo), -kMaxForce, kMaxForce));
+  }
+  return x;
+}
+
+// Target of cart-pole network k (0..3 the change of a state variable, 4 the goal).
+MatrixF cart_targets(const plants::Dataset& d, const std::vector<std::size_t>& rows, int k) {
+  MatrixF y(1, static_cast<Eigen::Index>(rows.size()));
+  const int reward = col(d, "reward");
+  const int cur = k < 4 ? col(d, kCartState[static_cast<std::size_t>(k)]) : -1;
+  const int nxt = k < 4 ? col(d, std::string("next_") + kCartState[static_cast<std::size_t>(k)]) : -1;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::size_t r = rows[i];
+    double v = 0;
+    if (k == 0) {
+      v = wrap(d.at(r, nxt) - d.at(r, cur));
+    } else if (k < 4) {
+      v = d.at(r, nxt) - d.at(r, cur);
+    } else {
+      v = std::clamp(d.at(r, reward) + 1.0, 0.0, 1.0);
+    }
+    y(0, static_cast<Eigen::Index>(i)) = static_cast<float>(v);
+  }
+  return y;
+}
+
+MatrixF ib_inputs_of(const plants::Dataset& d, const std::vector<std::size_t>& rows, const std::vector<std::size_t>& traj_begin) {
+  const std::array<int, 3> act{col(d, kIbActions[0]), col(d, kIbActions[1]), col(d, kIbActions[2])};
+  MatrixF x(kIbNetInputs, static_cast<Eigen::Index>(rows.size()));
+  std::array<double, kIbWindow> window{};
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::size_t r = rows[i];
+    ib_window(d, r, traj_begin[r], window.data());
+    const std::array<double, 3> a{d.at(r, act[0]), d.at(r, act[1]), d.at(r, act[2])};
+    ib_inputs(window.data(), a.data(), x.col(static_cast<Eigen::Index>(i)));
+  }
+  return x;
+}
+
+MatrixF column_targets(const plants::Dataset& d, const std::vector<std::size_t>& rows, const std::string& name) {
+  const int c = col(d, name);
+  MatrixF y(1, static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) y(0, static_cast<Eigen::Index>(i)) = static_cast<float>(d.at(rows[i], c));
+  return y;
+}
+
+// One network to fit: its data and the place its result goes.
+struct Job {
+  std::string name;
+  MatrixF x_train, y_train, x_val, y_val;
+  OutputKind kind;
+  TrainConfig config;
+  Network result;
+  TrainReport report;
+};
+
+// Trains the jobs on up to `threads` threads. Each job's result depends only on
+// its own data and seed, not on the scheduling.
+void run_jobs(std::vector<Job>& jobs, int threads, const std::function<void(const std::string&)>& progress) {
+  std::mutex mu;
+  std::size_t next = 0;
+  std::exception_ptr error;
+  auto say = [&](const std::string& line) {
+    if (!progress) return;
+    std::lock_guard<std::mutex> lock(mu);
+    progress(line);
+  };
+  auto worker = [&] {
+    for (;;) {
+      Job* job = nullptr;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        if (next >= jobs.size() || error) return;
+        job = &jobs[next++];
+      }
+      try {
+        job->result = train_network(job->x_train, job->y_train, job->x_val, job->y_val, job->kind, job->config, &job->report,
+                                    [&](int epoch, double val) {
+                                      if (epoch % 25 == 0) say(job->name + ": epoch " + std::to_string(epoch) + " held-out rmse " + std::to_string(val));
+                                    });
+        say(job->name + ": done after " + std::to_string(job->report.epochs) + " epochs (best " +
+            std::to_string(job->report.best_epoch) + "), held-out rmse " + std::to_string(job->report.validation_rmse));
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  const int n = std::max(1, std::min<int>(threads, static_cast<int>(jobs.size())));
+  std::vector<std::thread> pool;
+  for (int i = 1; i < n; ++i) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+nlohmann::json report_json(const Job& job) {
+  return {{"epochs", job.report.epochs}, {"best_epoch", job.report.best_epoch},
+          {"train_rmse", job.report.train_rmse}, {"validation_rmse", job.report.validation_rmse},
+          {"train_rows", job.x_train.cols()}, {"validation_rows", job.x_val.cols()}};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Data sets
+// ---------------------------------------------------------------------------
+void check_dataset(const plants::Dataset& data, const std::string& plant, const std::string& where, std::size_t min_rows) {
+  if (data.plant != plant) {
+    throw std::runtime_error(where + ": data set is for plant '" + data.plant + "', expected '" + plant + "'");
+  }
+  const std::vector<std::string> cols = required_columns(plant);
+  for (const std::string& name : cols) {
+    if (data.column(name) < 0) throw std::runtime_error(where + ": missing column '" + name + "'");
+  }
+  if (data.rows < min_rows) {
+    throw std::runtime_error(where + ": too few rows: " + std::to_string(data.rows) + " (need at least " + std::to_string(min_rows) + ")");
+  }
+  for (const std::string& name : cols) {
+    const int c = data.column(name);
+    for (std::size_t r = 0; r < data.rows; ++r) {
+      if (!std::isfinite(data.at(r, c))) {
+        // Line numbers count the header as line 1.
+        throw std::runtime_error(where + ":" + std::to_string(r + 2) + ": column '" + name + "' is not a finite number");
+      }
+    }
+  }
+  const int traj = data.column("traj");
+  const int step = data.column("step");
+  for (std::size_t r = 1; r < data.rows; ++r) {
+    if (data.at(r, traj) == data.at(r - 1, traj) && data.at(r, step) != data.at(r - 1, step) + 1) {
+      throw std::runtime_error(where + ":" + std::to_string(r + 2) + ": step " + std::to_string(data.at(r, step)) +
+                               " does not follow step " + std::to_string(data.at(r - 1, step)) + " of the same trajectory");
+    }
+  }
+  if (trajectories(data).size() < 2) throw std::runtime_error(where + ": too few trajectories: need at least 2 (one is held out)");
+}
+
+std::vector<TrajectoryRange> trajectories(const plants::Dataset& data) {
+  std::vector<TrajectoryRange> out;
+  const int traj = data.column("traj");
+  if (traj < 0) throw std::runtime_error("data set has no column 'traj'");
+  std::size_t begin = 0;
+  for (std::size_t r = 1; r <= data.rows; ++r) {
+    if (r == data.rows || data.at(r, traj) != data.at(r - 1, traj)) {
+      if (r > begin) out.push_back({begin, r});
+      begin = r;
+    }
+  }
+  return out;
+}
+
+void ib_window(const plants::Dataset& data, std::size_t row, std::size_t traj_begin, double* out) {
+  std::array<int, kIbObs> cols{};
+  for (std::size_t j = 0; j < kIbObs; ++j) cols[j] = col(data, kIbObsNames[j]);
+  for (std::size_t k = 0; k < kIbHistory; ++k) {
+    const std::size_t r = row >= traj_begin + k ? row - k : traj_begin;
+    for (std::size_t j = 0; j < kIbObs; ++j) out[kIbObs * k + j] = data.at(r, cols[j]);
+  }
+}
+
+void model_state_of_row(const std::string& plant, const plants::Dataset& d, std::size_t row, std::size_t traj_begin,
+                        double* out) {
+  if (plant == "cartpole") {
+    for (std::size_t k = 0; k < 4; ++k) out[k] = d.at(row, col(d, kCartState[k]));
+  } else {
+    ib_window(d, row, traj_begin, out);
+  }
+}
+
+std::uint64_t dataset_fingerprint(const plants::Dataset& data) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&h](const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ULL;
+  };
+  mix(data.plant.data(), data.plant.size());
+  mix(&data.rows, sizeof data.rows);
+  mix(data.values.data(), data.values.size() * sizeof(double));
+  return h;
+}
+
+// ---------------------------------------------------------------------------
+// Training
+// ---------------------------------------------------------------------------
+ModelTrainConfig default_train_config(const std::string& plant) {
+  ModelTrainConfig c;
+  if (plant == "cartpole") {
+    // 32-wide: the cart-pole's smooth dynamics do not need more, and the rollout
+    // cost is dominated by the hidden 32x32 product (64 would cost 3x).
+    c.net.hidden = {32, 32};
+    c.net.max_epochs = 400;
+    c.net.batch_size = 64;
+    c.net.patience = 40;
+    c.net.learning_rate = 2e-3F;
+  } else if (plant == "ib") {
+    c.net.hidden = {64, 64};
+    c.net.max_epochs = 80;
+    c.net.batch_size = 128;
+    c.net.patience = 12;
+    c.net.learning_rate = 1e-3F;
+  } else {
+    throw std::runtime_error("unknown plant '" + plant + "' (known: cartpole, ib)");
+  }
+  return c;
+}
+
+std::unique_ptr<WorldModel> train_world_model(const plants::Dataset& data, const std::string& where,
+                                              const ModelTrainConfig& config,
+                                              const std::function<void(const std::string&)>& progress) {
+  const std::string& plant = data.plant;
+  check_dataset(data, plant, where);
+  const Split split = split_rows(data, config.validation_fraction, config.seed);
+  const int threads = config.threads > 0 ? config.threads : std::max(1U, std::thread::hardware_concurrency());
+  std::vector<Job> jobs;
+  auto add_job = [&](std::string name, MatrixF xt, MatrixF yt, MatrixF xv, MatrixF yv, OutputKind kind) {
+    Job job{std::move(name), std::move(xt), std::move(yt), std::move(xv), std::move(yv), kind, config.net, {}, {}};
+    job.config.seed = config.seed * 1000 + jobs.size();
+    jobs.push_back(std::move(job));
+  };
+  std::unique_ptr<WorldModel> model;
+  if (plant == "cartpole") {
+    const MatrixF xt = cart_inputs(data, split.train_rows);
+    const MatrixF xv = cart_inputs(data, split.val_rows);
+    for (int k = 0; k < 5; ++k) {
+      add_job(k < 4 ? std::string("d_") + kCartState[static_cast<std::size_t>(k)] : "goal", xt, cart_targets(data, split.train_rows, k),
+              xv, cart_targets(data, split.val_rows, k), k < 4 ? OutputKind::kLinear : OutputKind::kLogistic);
+    }
+    run_jobs(jobs, threads, progress);
+    model = std::make_unique<CartpoleModel>(
+        std::array<Network, 4>{jobs[0].result, jobs[1].result, jobs[2].result, jobs[3].result}, jobs[4].result,
+        config.cartpole_reward, cart_support(data, split.train_rows, config.support_margin));
+  } else {
+    const MatrixF xt = ib_inputs_of(data, split.train_rows, split.row_traj_begin);
+    const MatrixF xv = ib_inputs_of(data, split.val_rows, split.row_traj_begin);
+    add_job("c", xt, column_targets(data, split.train_rows, "next_c"), xv, column_targets(data, split.val_rows, "next_c"), OutputKind::kLinear);
+    add_job("f", xt, column_targets(data, split.train_rows, "next_f"), xv, column_targets(data, split.val_rows, "next_f"), OutputKind::kLinear);
+    run_jobs(jobs, threads, progress);
+    model = std::make_unique<IbModel>(jobs[0].result, jobs[1].result);
+  }
+  nlohmann::json nets = nlohmann::json::object();
+  for (const Job& job : jobs) nets[job.name] = report_json(job);
+  model->training = {{"data", where},
+                     {"data_rows", data.rows},
+                     {"data_fingerprint", std::to_string(dataset_fingerprint(data))},
+                     {"seed", config.seed},
+                     {"validation_trajectories", split.val_trajs},
+                     {"hidden", config.net.hidden},
+                     {"networks", nets}};
+  return model;
+}
+
+// ---------------------------------------------------------------------------
+// Files
+// ---------------------------------------------------------------------------
+std::string world_model_to_json(const WorldModel& model) {
+  nlohmann::json j{{"format", kModelFormat},
+                   {"format_version", kModelFormatVersion},
+                   {"plant", model.plant()},
+                   {"networks", model.networks_json()},
+                   {"training", model.training}};
+  const nlohmann::json options = model.options_json();
+  if (!options.is_null()) j["options"] = options;
+  return j.dump(1);
+}
+
+void save_world_model(const WorldModel& model, const std::string& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error(path + ": cannot open for writing");
+  out << world_model_to_json(model) << '\n';
+  if (!out.flush()) throw std::runtime_error(path + ": write failed");
+}
+
+std::unique_ptr<WorldModel> parse_world_model(const std::string& text, const std::string& where,
+                                              const std::string& expected_plant) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::runtime_error(where + ": not a complete JSON document (truncated?): " + e.what());
+  }
+  if (!j.is_object()) throw std::runtime_error(where + ": not a JSON object");
+  if (!j.contains("format") || !j["format"].is_string() || j["format"] != kModelFormat) {
+    throw std::runtime_error(where + ": format: expected \"" + std::string(kModelFormat) + "\"");
+  }
+  if (!j.contains("format_version") || !j["format_version"].is_number_integer()) {
+    throw std::runtime_error(where + ": format_version: missing or not an integer");
+  }
+  if (j["format_version"].get<int>() != kModelFormatVersion) {
+    throw std::runtime_error(where + ": format_version " + std::to_string(j["format_version"].get<int>()) +
+                             " is not supported (this build reads version " + std::to_string(kModelFormatVersion) + ")");
+  }
+  if (!j.contains("plant") || !j["plant"].is_string()) throw std::runtime_error(where + ": plant: missing");
+  const std::string plant = j["plant"].get<std::string>();
+  if (!expected_plant.empty() && plant != expected_plant) {
+    throw std::runtime_error(where + ": model is for plant '" + plant + "', expected '" + expected_plant + "'");
+  }
+  if (!j.contains("networks") || !j["networks"].is_object()) throw std::runtime_error(where + ": networks: missing");
+  const nlohmann::json& nets = j["networks"];
+  auto net = [&](const char* name) {
+    if (!nets.contains(name)) throw std::runtime_error(where + ": networks." + name + ": missing");
+    return network_from_json(nets[name], where + ": networks." + name);
+  };
+  std::unique_ptr<WorldModel> model;
+  try {
+    if (plant == "cartpole") {
+      CartpoleReward reward = CartpoleReward::kExact;
+      CartpoleModel::Support support;
+      if (j.contains("options")) {
+        const nlohmann::json& o = j["options"];
+        if (!o.is_object()) throw std::runtime_error(where + ": options: not an object");
+        if (o.contains("reward")) {
+          if (!o["reward"].is_string()) throw std::runtime_error(where + ": options.reward: not a string");
+          try {
+            reward = cartpole_reward_from_name(o["reward"].get<std::string>());
+          } catch (const std::runtime_error& e) {
+            throw std::runtime_error(where + ": options.reward: " + e.what());
+          }
+        }
+        if (o.contains("support")) {
+          const nlohmann::json& sp = o["support"];
+          for (const char* key : {"lo", "hi"}) {
+            if (!sp.is_object() || !sp.contains(key) || !sp[key].is_array() || sp[key].size() != 4) {
+              throw std::runtime_error(where + ": options.support." + key + ": expected an array of 4 numbers");
+            }
+            for (std::size_t k = 0; k < 4; ++k) {
+              if (!sp[key][k].is_number()) {
+                throw std::runtime_error(where + ": options.support." + key + ": expected an array of 4 numbers");
+              }
+              (key[0] == 'l' ? support.lo : support.hi)[k] = sp[key][k].get<double>();
+            }
+          }
+          for (std::size_t k = 0; k < 4; ++k) {
+            if (!(support.lo[k] <= support.hi[k])) throw std::runtime_error(where + ": options.support: lo > hi");
+          }
+          support.clip = true;
+        }
+      }
+      model = std::make_unique<CartpoleModel>(
+          std::array<Network, 4>{net("d_theta"), net("d_theta_dot"), net("d_rho"), net("d_rho_dot")}, net("goal"),
+          reward, support);
+    } else if (plant == "ib") {
+      model = std::make_unique<IbModel>(net("c"), net("f"));
+    } else {
+      throw std::runtime_error("plant: unknown plant '" + plant + "' (known: cartpole, ib)");
+    }
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    if (msg.rfind(where, 0) == 0) throw;
+    throw std::runtime_error(where + ": " + msg);
+  }
+  if (j.contains("training")) model->training = j["training"];
+  return model;
+}
+
+const char* cartpole_reward_name(CartpoleReward r) {
+  switch (r) {
+    case CartpoleReward::kExact: return "exact";
+    case CartpoleReward::kGoalGated: return "goal_gated";
+    case CartpoleReward::kGoalNetwork: return "goal_network";
+  }
+  return "exact";
+}
+
+CartpoleReward cartpole_reward_from_name(const std::string& name) {
+  if (name == "exact") return CartpoleReward::kExact;
+  if (name == "goal_gated") return CartpoleReward::kGoalGated;
+  if (name == "goal_network") return CartpoleReward::kGoalNetwork;
+  throw std::runtime_error("unknown cart-pole reward '" + name + "' (known: exact, goal_gated, goal_network)");
+}
+
+std::unique_ptr<WorldModel> with_cartpole_reward(const WorldModel& model, CartpoleReward reward) {
+  const auto* cp = dynamic_cast<const CartpoleModel*>(&model);
+  if (cp == nullptr) throw std::runtime_error("with_cartpole_reward: model is for plant '" + model.plant() + "'");
+  return cp->with_reward(reward);
+}
+
+std::unique_ptr<WorldModel> load_world_model(const std::string& path, const std::string& expected_plant) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open model file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_world_model(ss.str(), path, expected_plant);
+}
+
+// ---------------------------------------------------------------------------
+// Evaluation
+// ---------------------------------------------------------------------------
+namespace {
+
+void action_of_row(const std::string& plant, const plants::Dataset& d, std::size_t row, double* out) {
+  if (plant == "cartpole") {
+    out[0] = d.at(row, col(d, "force"));
+  } else {
+    for (std::size_t k = 0; k < 3; ++k) out[k] = d.at(row, col(d, kIbActions[k]));
+  }
+}
+
+// Predicted quantity q from the model's next state and reward, and its recorded value.
+struct Quantity {
+  std::string name;
+  int state_index;  // -1: from the reward
+  bool angle;
+  std::string column;  // recorded next value ("" with state_index -1: the reward)
+  double reward_offset;
+};
+
+std::vector<Quantity> quantities(const std::string& plant) {
+  if (plant == "cartpole") {
+    return {{"theta", 0, true, "next_theta", 0}, {"theta_dot", 1, false, "next_theta_dot", 0},
+            {"rho", 2, false, "next_rho", 0}, {"rho_dot", 3, false, "next_rho_dot", 0},
+            {"goal", -1, false, "reward", 1.0}};
+  }
+  return {{"c", 4, false, "next_c", 0}, {"f", 5, false, "next_f", 0}, {"reward", -1, false, "reward", 0}};
+}
+
+double error_of(const Quantity& q, const plants::Dataset& d, std::size_t row, const double* next, double reward) {
+  const double recorded = d.at(row, col(d, q.column)) + q.reward_offset;
+  const double predicted = q.state_index >= 0 ? next[q.state_index] : reward + q.reward_offset;
+  return q.angle ? wrap(predicted - recorded) : predicted - recorded;
+}
+
+}  // namespace
+
+nlohmann::json evaluate_world_model(const WorldModel& model, const plants::Dataset& data, int horizon) {
+  const std::string& plant = model.plant();
+  check_dataset(data, plant, "data set", 2);
+  const int k_steps = horizon > 0 ? horizon : (plant == "cartpole" ? 50 : 100);
+  const std::vector<TrajectoryRange> trajs = trajectories(data);
+
+  // Held-out trajectories: those recorded at training when this is the training set.
+  std::vector<int> eval_trajs;
+  bool held_out = false;
+  const nlohmann::json& tr = model.training;
+  if (tr.contains("data_fingerprint") && tr["data_fingerprint"] == std::to_string(dataset_fingerprint(data)) &&
+      tr.contains("validation_trajectories")) {
+    eval_trajs = tr["validation_trajectories"].get<std::vector<int>>();
+    held_out = true;
+  } else {
+    for (std::size_t t = 0; t < trajs.size(); ++t) eval_trajs.push_back(static_cast<int>(t));
+  }
+
+  const std::vector<Quantity> qs = quantities(plant);
+  const std::size_t ss = model.state_size();
+  const std::size_t as = model.action_size();
+  constexpr int kChunk = 1024;
+  auto ws = model.make_workspace(kChunk);
+
+  // One-step errors over every row of the evaluated trajectories.
+  std::vector<double> one_sq(qs.size(), 0.0);
+  std::size_t one_n = 0;
+  {
+    std::vector<std::size_t> rows, begins;
+    for (int t : eval_trajs) {
+      for (std::size_t r = trajs[static_cast<std::size_t>(t)].begin; r < trajs[static_cast<std::size_t>(t)].end; ++r) {
+        rows.push_back(r);
+        begins.push_back(trajs[static_cast<std::size_t>(t)].begin);
+      }
+    }
+    std::vector<double> s(kChunk * ss), a(kChunk * as), nx(kChunk * ss), rw(kChunk);
+    for (std::size_t start = 0; start < rows.size(); start += kChunk) {
+      const int n = static_cast<int>(std::min<std::size_t>(kChunk, rows.size() - start));
+      for (int i = 0; i < n; ++i) {
+        model_state_of_row(plant, data, rows[start + static_cast<std::size_t>(i)], begins[start + static_cast<std::size_t>(i)], &s[static_cast<std::size_t>(i) * ss]);
+        action_of_row(plant, data, rows[start + static_cast<std::size_t>(i)], &a[static_cast<std::size_t>(i) * as]);
+      }
+      model.step(*ws, n, s.data(), a.data(), nx.data(), rw.data());
+      for (int i = 0; i < n; ++i) {
+        for (std::size_t q = 0; q < qs.size(); ++q) {
+          const double e = error_of(qs[q], data, rows[start + static_cast<std::size_t>(i)], &nx[static_cast<std::size_t>(i) * ss], rw[static_cast<std::size_t>(i)]);
+          one_sq[q] += e * e;
+        }
+      }
+      one_n += static_cast<std::size_t>(n);
+    }
+  }
+
+  // Open loop: from starts every K/2 rows (IB: after a full window), K steps under
+  // the recorded actions, against the recorded trajectory.
+  std::vector<std::size_t> starts, start_begin;
+  const std::size_t warm = plant == "ib" ? kIbHistory - 1 : 0;
+  const auto stride = static_cast<std::size_t>(std::max(1, k_steps / 2));
+  for (int t : eval_trajs) {
+    const TrajectoryRange& tr_r = trajs[static_cast<std::size_t>(t)];
+    for (std::size_t r = tr_r.begin + warm; r + static_cast<std::size_t>(k_steps) <= tr_r.end; r += stride) {
+      starts.push_back(r);
+      start_begin.push_back(tr_r.begin);
+    }
+  }
+  std::vector<double> ol_sq(qs.size(), 0.0), last_sq(qs.size(), 0.0);
+  std::size_t ol_n = 0, last_n = 0;
+  for (std::size_t c0 = 0; c0 < starts.size(); c0 += kChunk) {
+    const int n = static_cast<int>(std::min<std::size_t>(kChunk, starts.size() - c0));
+    std::vector<double> s(static_cast<std::size_t>(n) * ss), nx(s.size()), a(static_cast<std::size_t>(n) * as), rw(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) model_state_of_row(plant, data, starts[c0 + static_cast<std::size_t>(i)], start_begin[c0 + static_cast<std::size_t>(i)], &s[static_cast<std::size_t>(i) * ss]);
+    for (int k = 0; k < k_steps; ++k) {
+      for (int i = 0; i < n; ++i) action_of_row(plant, data, starts[c0 + static_cast<std::size_t>(i)] + static_cast<std::size_t>(k), &a[static_cast<std::size_t>(i) * as]);
+      model.step(*ws, n, s.data(), a.data(), nx.data(), rw.data());
+      for (int i = 0; i < n; ++i) {
+        const std::size_t row = starts[c0 + static_cast<std::size_t>(i)] + static_cast<std::size_t>(k);
+        for (std::size_t q = 0; q < qs.size(); ++q) {
+          const double e = error_of(qs[q], data, row, &nx[static_cast<std::size_t>(i) * ss], rw[static_cast<std::size_t>(i)]);
+          ol_sq[q] += e * e;
+          if (k == k_steps - 1) last_sq[q] += e * e;
+        }
+      }
+      ol_n += static_cast<std::size_t>(n);
+      if (k == k_steps - 1) last_n += static_cast<std::size_t>(n);
+      std::swap(s, nx);
+    }
+  }
+
+  nlohmann::json per = nlohmann::json::object();
+  for (std::size_t q = 0; q < qs.size(); ++q) {
+    per[qs[q].name] = {{"one_step_rmse", std::sqrt(one_sq[q] / static_cast<double>(std::max<std::size_t>(1, one_n)))},
+                       {"open_loop_rmse", ol_n ? std::sqrt(ol_sq[q] / static_cast<double>(ol_n)) : 0.0},
+                       {"open_loop_rmse_at_k", last_n ? std::sqrt(last_sq[q] / static_cast<double>(last_n)) : 0.0}};
+  }
+  return {{"plant", plant},
+          {"held_out", held_out},
+          {"rows", one_n},
+          {"open_loop_k", k_steps},
+          {"open_loop_starts", starts.size()},
+          {"quantities", per}};
+}
+
+}  // namespace fuzzyrl::trainer

@@ -1,0 +1,56 @@
+#include "trainer/node/exploration.hpp"
+
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+namespace fuzzyrl::trainer {
+
+policy::Policy exploration_policy(const std::string& plant, std::uint64_t seed, std::uint64_t version) {
+  if (plant != "cartpole") {
+    throw std::invalid_argument("exploration policy: plant '" + plant +
+                                "' has none (only cartpole data can be recorded from the topics; give --data)");
+  }
+  constexpr int kLattice = 62;
+  constexpr double kSpacing = 0.2;  // rad/s
+  constexpr double kAlpha = 3.0;
+  constexpr double kWall = 2.5;     // m/s
+  constexpr double kWallSigma = 0.3;
+  constexpr double kWallLevel = 0.8;
+
+  // Stratified levels in a seeded order (own Fisher-Yates on mt19937_64, no std::
+  // distributions, so every machine gives the same policy).
+  std::vector<double> levels(kLattice);
+  for (int i = 0; i < kLattice; ++i) levels[i] = -1.0 + (2.0 * i + 1.0) / kLattice;
+  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  for (int i = kLattice - 1; i > 0; --i) {
+    const auto j = static_cast<int>(rng() % static_cast<std::uint64_t>(i + 1));
+    std::swap(levels[i], levels[j]);
+  }
+
+  policy::RuleBase base;
+  base.action = "force";
+  base.alpha = kAlpha;
+  for (int i = 0; i < kLattice; ++i) {
+    policy::Rule r;
+    r.dims.push_back({"theta_dot", (i - (kLattice - 1) / 2.0) * kSpacing, kSpacing / 6.0});
+    r.output = std::atanh(levels[i]) / kAlpha;
+    base.rules.push_back(r);
+  }
+  for (const double sign : {1.0, -1.0}) {
+    policy::Rule r;
+    r.dims.push_back({"rho_dot", sign * kWall, kWallSigma});
+    r.output = -sign * std::atanh(kWallLevel) / kAlpha;
+    base.rules.push_back(r);
+  }
+  policy::Policy p;
+  p.plant = plant;
+  p.version = version;
+  p.rule_bases.push_back(base);
+  p.provenance_json = R"({"method":"exploration","seed":)" + std::to_string(seed) + "}";
+  return p;
+}
+
+}  // namespace fuzzyrl::trainer

@@ -1,0 +1,543 @@
+#include "trainer/node/trainer_node.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "hil/dds_endpoints.hpp"
+#include "idl/topics.hpp"
+#include "plants/dataset/dataset.hpp"
+#include "plants/plant.hpp"
+#include "rt_controller/controller/policy_msg.hpp"
+#include "rt_controller/policy/compiled_policy.hpp"
+#include "rt_controller/policy/policy_json.hpp"
+#include "rt_controller/policy/validate.hpp"
+#include "trainer/fitness/fitness.hpp"
+#include "trainer/fpsrl/encoding.hpp"
+#include "trainer/fpsrl/fpsrl.hpp"
+#include "trainer/model/world_model.hpp"
+#include "trainer/node/exploration.hpp"
+
+namespace fuzzyrl::trainer {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_stop{false};
+
+std::string num(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// The run folder's log and event stream.
+class RunFiles {
+ public:
+  RunFiles(const std::string& dir, TrainerLog log) : dir_(dir), log_(std::move(log)), t0_(Clock::now()) {
+    std::error_code ec;
+    fs::create_directories(fs::path(dir) / "policies", ec);
+    if (ec) throw std::runtime_error("run dir '" + dir + "': cannot create: " + ec.message());
+    text_.open(fs::path(dir) / "trainer.log", std::ios::app);
+    events_.open(fs::path(dir) / "events.jsonl", std::ios::trunc);
+    if (!text_ || !events_) throw std::runtime_error("run dir '" + dir + "': cannot write trainer.log/events.jsonl");
+  }
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+  void say(const std::string& line) {
+    std::lock_guard lock(mutex_);
+    text_ << utc_now() << " " << line << "\n" << std::flush;
+    if (log_) log_(line);
+  }
+  // An event: {"t": seconds since start, "event": name, ...fields}.
+  void event(const std::string& name, nlohmann::json fields = nlohmann::json::object()) {
+    fields["t"] = elapsed();
+    fields["event"] = name;
+    std::lock_guard lock(mutex_);
+    events_ << fields.dump() << "\n" << std::flush;
+  }
+  fs::path path(const std::string& name) const { return fs::path(dir_) / name; }
+
+ private:
+  std::string dir_;
+  TrainerLog log_;
+  Clock::time_point t0_;
+  std::mutex mutex_;
+  std::ofstream text_, events_;
+};
+
+struct ObsRecord {
+  std::uint64_t episode;
+  std::vector<double> values;
+  double reward;
+};
+struct ActRecord {
+  std::vector<double> values;
+  std::uint64_t version;
+  bool hold;
+};
+
+// The node's DDS side: policy writer, status reader, policy reader (what is live
+// before we publish), observation/action readers for recording.
+class Link {
+ public:
+  Link(int domain, const std::string& plant, bool record) : node_(domain, "fuzzyrl-trainer") {
+    policy_writer_ = &node_.make_writer<msg::Policy>(dds::kPolicyTopic, hil::EndpointQos{true, true, 1});
+    status_reader_ = &node_.make_reader<msg::ControllerStatus>(
+        dds::kControllerStatusTopic, hil::EndpointQos{true, false, 8},
+        [this, plant](const msg::ControllerStatus& s) {
+          if (s.plant() != plant) return;
+          std::lock_guard lock(mutex_);
+          status_ = s;
+          have_status_ = true;
+        });
+    node_.make_reader<msg::Policy>(dds::kPolicyTopic, hil::EndpointQos{true, true, 1}, [this](const msg::Policy& p) {
+      std::lock_guard lock(mutex_);
+      if (!published_any_) latest_policy_ = p;
+    });
+    if (record) {
+      node_.make_reader<msg::Observation>(dds::observation_topic(plant), hil::EndpointQos{false, false, 64},
+                                          [this](const msg::Observation& o) {
+                                            if (!recording_.load()) return;
+                                            std::lock_guard lock(mutex_);
+                                            obs_[o.seq()] = {o.episode(),
+                                                             std::vector<double>(o.values().begin(),
+                                                                                 o.values().begin() + std::min<std::size_t>(o.n_values(), o.values().size())),
+                                                             o.reward()};
+                                          });
+      node_.make_reader<msg::Action>(dds::action_topic(plant), hil::EndpointQos{false, false, 64},
+                                     [this](const msg::Action& a) {
+                                       if (!recording_.load()) return;
+                                       std::lock_guard lock(mutex_);
+                                       // The first answer to an observation is the one the plant took.
+                                       acts_.emplace(a.obs_seq(),
+                                                     ActRecord{std::vector<double>(a.values().begin(),
+                                                                                   a.values().begin() + std::min<std::size_t>(a.n_values(), a.values().size())),
+                                                               a.policy_version(), a.hold()});
+                                     });
+    }
+  }
+
+  bool wait_controller(double timeout_s) {
+    return hil::wait_for([&] { return g_stop || (policy_writer_->matched() > 0 && status_reader_->matched() > 0); },
+                         std::chrono::duration<double>(timeout_s)) &&
+           !g_stop;
+  }
+  bool wait_first_status(double timeout_s) {
+    return hil::wait_for([&] { std::lock_guard lock(mutex_); return g_stop || have_status_; },
+                         std::chrono::duration<double>(timeout_s)) &&
+           !g_stop;
+  }
+  std::optional<msg::ControllerStatus> status() {
+    std::lock_guard lock(mutex_);
+    if (!have_status_) return std::nullopt;
+    return status_;
+  }
+  std::optional<msg::Policy> latest_policy() {
+    std::lock_guard lock(mutex_);
+    return latest_policy_;
+  }
+
+  void publish(const policy::Policy& p) {
+    const msg::Policy m = controller::to_msg(p);
+    {
+      std::lock_guard lock(mutex_);
+      published_any_ = true;
+    }
+    if (!policy_writer_->write(m)) throw std::runtime_error("DDS write of policy version " + std::to_string(p.version) + " failed");
+  }
+
+  // "live", "rejected: reason" or "unconfirmed: ..." once the status settles.
+  std::string confirm(std::uint64_t version, double timeout_s) {
+    std::string outcome;
+    const bool ok = hil::wait_for(
+        [&] {
+          if (g_stop) return true;
+          std::lock_guard lock(mutex_);
+          if (!have_status_) return false;
+          if (status_.active_version() == version) {
+            outcome = "live";
+            return true;
+          }
+          if (status_.last_rejected_version() == version) {
+            outcome = "rejected: " + std::string(status_.last_rejection_reason());
+            return true;
+          }
+          return false;
+        },
+        std::chrono::duration<double>(timeout_s));
+    if (!ok || outcome.empty()) {
+      const auto s = status();
+      outcome = "unconfirmed: the controller status did not report version " + std::to_string(version) +
+                " within " + num(timeout_s) + " s (active " + (s ? std::to_string(s->active_version()) : "none") + ")";
+    }
+    return outcome;
+  }
+
+  void set_recording(bool on) { recording_.store(on); }
+  void take(std::map<std::uint64_t, ObsRecord>& obs, std::map<std::uint64_t, ActRecord>& acts) {
+    std::lock_guard lock(mutex_);
+    obs.swap(obs_);
+    acts.swap(acts_);
+  }
+  std::size_t observations() {
+    std::lock_guard lock(mutex_);
+    return obs_.size();
+  }
+
+ private:
+  std::mutex mutex_;
+  msg::ControllerStatus status_;
+  bool have_status_ = false;
+  std::optional<msg::Policy> latest_policy_;
+  bool published_any_ = false;
+  std::atomic<bool> recording_{false};
+  std::map<std::uint64_t, ObsRecord> obs_;
+  std::map<std::uint64_t, ActRecord> acts_;
+  hil::DdsNode node_;  // last: its entities go before the state their listeners use
+  hil::Writer<msg::Policy>* policy_writer_ = nullptr;
+  hil::Reader<msg::ControllerStatus>* status_reader_ = nullptr;
+};
+
+// Transitions (obs k, action answering k by `version`, obs k+1 of the same episode)
+// as data set CSV. Returns {rows, trajectories}.
+std::pair<std::size_t, std::size_t> write_transitions(const plants::Plant& plant,
+                                                      const std::map<std::uint64_t, ObsRecord>& obs,
+                                                      const std::map<std::uint64_t, ActRecord>& acts,
+                                                      std::uint64_t version, const std::string& path) {
+  std::ofstream out(path, std::ios::trunc);
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+  const auto cols = plants::dataset_columns(plant);
+  for (std::size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
+  out << "\n";
+  const std::size_t n_obs = plant.observation_names().size();
+  const std::size_t n_act = plant.action_names().size();
+  std::size_t rows = 0, trajs = 0, step = 0;
+  std::optional<std::uint64_t> prev_seq;
+  for (const auto& [seq, o] : obs) {
+    const auto next = obs.find(seq + 1);
+    const auto act = acts.find(seq);
+    if (next == obs.end() || act == acts.end()) continue;
+    const ActRecord& a = act->second;
+    if (a.version != version || a.hold || a.values.size() < n_act) continue;
+    if (next->second.episode != o.episode || o.values.size() < n_obs || next->second.values.size() < n_obs) continue;
+    bool finite = std::isfinite(next->second.reward);
+    for (std::size_t j = 0; j < n_obs; ++j) finite = finite && std::isfinite(o.values[j]) && std::isfinite(next->second.values[j]);
+    for (std::size_t j = 0; j < n_act; ++j) finite = finite && std::isfinite(a.values[j]);
+    if (!finite) continue;
+    if (!prev_seq || *prev_seq + 1 != seq) {
+      ++trajs;
+      step = 0;
+    }
+    out << (trajs - 1) << "," << step;
+    for (std::size_t j = 0; j < n_obs; ++j) out << "," << num(o.values[j]);
+    for (std::size_t j = 0; j < n_act; ++j) out << "," << num(a.values[j]);
+    for (std::size_t j = 0; j < n_obs; ++j) out << "," << num(next->second.values[j]);
+    out << "," << num(next->second.reward) << "\n";
+    ++rows;
+    ++step;
+    prev_seq = seq;
+  }
+  if (!out) throw std::runtime_error("write failed: '" + path + "'");
+  return {rows, trajs};
+}
+
+void check_config(const TrainerNodeConfig& c) {
+  if (c.plant != "cartpole" && c.plant != "ib") throw std::invalid_argument("plant must be cartpole or ib, got '" + c.plant + "'");
+  if (c.method != "fpsrl") {
+    throw std::invalid_argument("method '" + c.method + "' is not available (this build has: fpsrl)");
+  }
+  if (c.data_path.empty() == !(c.record_seconds > 0)) {
+    throw std::invalid_argument("give exactly one of data (a data set file) and record (seconds > 0)");
+  }
+  if (!c.publish && c.record_seconds > 0) throw std::invalid_argument("record needs DDS (publish must be on)");
+  if (c.plant == "ib") throw std::invalid_argument("plant 'ib': the trainer node's FPSRL layout needs feature lists; only cartpole is supported here");
+  if (!(c.margin >= 0) || !std::isfinite(c.margin)) throw std::invalid_argument("margin must be >= 0, got " + num(c.margin));
+  if (c.rules < 1 || c.rules > 64) throw std::invalid_argument("rules must be in 1..64");
+  if (c.particles < 2) throw std::invalid_argument("particles must be >= 2");
+  if (c.rounds < 1) throw std::invalid_argument("rounds must be >= 1");
+  if (c.iterations < 1) throw std::invalid_argument("iterations must be >= 1");
+  parse_topology(c.topology);  // throws std::invalid_argument naming it
+  if (c.n_states < 1) throw std::invalid_argument("n_states must be >= 1");
+  if (c.domain < 0 || c.domain > 232) throw std::invalid_argument("domain must be in 0..232, got " + std::to_string(c.domain));
+}
+
+}  // namespace
+
+void request_trainer_stop() { g_stop.store(true); }
+
+nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) {
+  check_config(cfg);
+  g_stop.store(false);
+  RunFiles run(cfg.run_dir, log);
+  const auto plant = plants::make_plant(cfg.plant);
+  const policy::PlantSpec& spec = *policy::find_plant_spec(cfg.plant);
+  nlohmann::json summary{{"plant", cfg.plant}, {"method", cfg.method}, {"seed", cfg.seed},
+                         {"run_dir", cfg.run_dir}, {"margin", cfg.margin}};
+  nlohmann::json published = nlohmann::json::array();
+  run.say("trainer: plant " + cfg.plant + ", method " + cfg.method + ", run dir " + cfg.run_dir + ", domain " +
+          std::to_string(cfg.domain));
+
+  std::unique_ptr<Link> link;
+  std::uint64_t next_version = 1;
+  std::optional<policy::Policy> active;  // what the controller runs, if known
+  if (cfg.publish) {
+    run.event("phase", {{"phase", "discovery"}});
+    link = std::make_unique<Link>(cfg.domain, cfg.plant, cfg.record_seconds > 0);
+    if (!link->wait_controller(cfg.discovery_timeout_s)) {
+      if (g_stop) throw std::runtime_error("stopped");
+      throw std::runtime_error("no controller appeared on domain " + std::to_string(cfg.domain) + " within " +
+                               num(cfg.discovery_timeout_s) + " s (topic '" + dds::kPolicyTopic +
+                               "' has no reader or '" + dds::kControllerStatusTopic + "' no writer)");
+    }
+    link->wait_first_status(5.0);
+    // Versions must increase: start above whatever is live or was last published.
+    const auto s = link->status();
+    if (s) next_version = std::max(next_version, s->active_version() + 1);
+    if (s) next_version = std::max(next_version, s->last_rejected_version() + 1);
+    if (const auto lp = link->latest_policy()) {
+      next_version = std::max(next_version, lp->version() + 1);
+      if (s && lp->version() == s->active_version()) {
+        try {
+          active = controller::from_msg(*lp);
+          policy::validate(*active, spec);
+        } catch (const std::exception&) {
+          active.reset();
+        }
+      }
+    }
+    run.say("trainer: controller found (active version " + (s ? std::to_string(s->active_version()) : std::string("?")) +
+            "), next version " + std::to_string(next_version));
+  }
+
+  // Publishes p (version set here), waits for the controller's verdict, and writes
+  // the policy and its provenance to the run folder.
+  auto publish = [&](policy::Policy p, nlohmann::json prov) -> std::string {
+    p.version = next_version++;
+    prov["version"] = p.version;
+    prov["published_utc"] = utc_now();
+    // The message carries a compact provenance (the IDL bounds it to 1024 characters).
+    nlohmann::json compact{{"method", prov.value("method", "")}, {"seed", prov.value("seed", 0)},
+                           {"model_fitness", prov.value("model_fitness", 0.0)},
+                           {"evaluations", prov.value("evaluations", 0)},
+                           {"data", fs::path(prov.value("data", "")).filename().string()},
+                           {"model", fs::path(prov.value("model", "")).filename().string()}};
+    p.provenance_json = compact.dump();
+    std::string outcome = "offline";
+    if (link) {
+      link->publish(p);
+      run.event("published", {{"version", p.version}, {"model_fitness", prov.value("model_fitness", 0.0)},
+                              {"method", prov.value("method", "")}});
+      outcome = link->confirm(p.version, cfg.confirm_timeout_s);
+    }
+    prov["outcome"] = outcome;
+    const std::string base = "policies/v" + std::to_string(p.version);
+    policy::write_policy_file(p, run.path(base + ".json").string());
+    std::ofstream(run.path(base + ".provenance.json")) << prov.dump(2) << "\n";
+    nlohmann::json entry{{"version", p.version}, {"outcome", outcome}, {"policy", base + ".json"},
+                         {"method", prov.value("method", "")}, {"complexity", policy::complexity(p)}};
+    if (prov.contains("model_fitness")) entry["model_fitness"] = prov["model_fitness"];
+    if (prov.contains("evaluations")) entry["evaluations"] = prov["evaluations"];
+    published.push_back(entry);
+    run.event(outcome == "live" ? "live" : "not_live", {{"version", p.version}, {"outcome", outcome}});
+    run.say("trainer: version " + std::to_string(p.version) + " (" + prov.value("method", "") + "): " + outcome);
+    if (outcome == "live") active = p;
+    return outcome;
+  };
+
+  // ---- 1. data ----
+  std::string data_path = run.path("data.csv").string();
+  std::optional<std::uint64_t> explore_version;
+  if (cfg.record_seconds > 0) {
+    policy::Policy explore = exploration_policy(cfg.plant, cfg.seed, 0);
+    run.event("phase", {{"phase", "explore"}});
+    // Recording starts before the swap so no transition of the new version is missed;
+    // only actions tagged with the exploration version are kept.
+    link->set_recording(true);
+    const std::string outcome = publish(explore, {{"method", "exploration"}, {"seed", cfg.seed},
+                                                  {"note", "theta_dot lattice of random levels (exploration.hpp)"}});
+    if (outcome != "live") throw std::runtime_error("the exploration policy did not go live: " + outcome);
+    explore_version = active->version;
+    run.say("trainer: recording " + num(cfg.record_seconds) + " s of exploration from the topics");
+    run.event("phase", {{"phase", "record"}, {"seconds", cfg.record_seconds}});
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(cfg.record_seconds));
+    auto last_report = Clock::now();
+    while (Clock::now() < until && !g_stop) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (Clock::now() - last_report > std::chrono::seconds(5)) {
+        last_report = Clock::now();
+        run.event("recording", {{"observations", link->observations()}});
+      }
+    }
+    link->set_recording(false);
+    if (g_stop) throw std::runtime_error("stopped");
+    std::map<std::uint64_t, ObsRecord> obs;
+    std::map<std::uint64_t, ActRecord> acts;
+    link->take(obs, acts);
+    const auto [rows, trajs] = write_transitions(*plant, obs, acts, *explore_version, data_path);
+    run.say("trainer: recorded " + std::to_string(obs.size()) + " observations, " + std::to_string(acts.size()) +
+            " actions -> " + std::to_string(rows) + " transitions in " + std::to_string(trajs) + " trajectories");
+    run.event("recorded", {{"observations", obs.size()}, {"actions", acts.size()}, {"rows", rows}, {"trajectories", trajs}});
+    summary["recorded"] = {{"observations", obs.size()}, {"actions", acts.size()}, {"rows", rows}, {"trajectories", trajs}};
+  } else {
+    std::error_code ec;
+    fs::copy_file(cfg.data_path, data_path, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw std::runtime_error("data '" + cfg.data_path + "': cannot copy into the run folder: " + ec.message());
+  }
+  const plants::Dataset data = plants::read_dataset(data_path);
+  check_dataset(data, cfg.plant, data_path);
+  summary["data"] = {{"path", data_path}, {"rows", data.rows}, {"source", cfg.data_path.empty() ? "recorded" : cfg.data_path}};
+
+  // ---- 2. world model ----
+  run.event("phase", {{"phase", "model"}});
+  ModelTrainConfig mc = default_train_config(cfg.plant);
+  mc.seed = cfg.seed;
+  mc.threads = cfg.threads;
+  if (cfg.model_epochs > 0) mc.net.max_epochs = cfg.model_epochs;
+  if (cfg.model_patience > 0) mc.net.patience = cfg.model_patience;
+  run.say("trainer: training the world model on " + std::to_string(data.rows) + " rows (max " +
+          std::to_string(mc.net.max_epochs) + " epochs)");
+  const double t_model = run.elapsed();
+  std::shared_ptr<const WorldModel> model =
+      train_world_model(data, data_path, mc, [&](const std::string& line) { run.say("trainer: model: " + line); });
+  const std::string model_path = run.path("model.json").string();
+  save_world_model(*model, model_path);
+  const nlohmann::json model_eval = evaluate_world_model(*model, data);
+  run.event("model", {{"seconds", run.elapsed() - t_model}, {"path", model_path}});
+  summary["model"] = {{"path", model_path}, {"seconds", run.elapsed() - t_model}, {"evaluation", model_eval}};
+  if (g_stop) throw std::runtime_error("stopped");
+
+  // ---- 3. search ----
+  FitnessSetup fs_setup;
+  fs_setup.plant = cfg.plant;
+  fs_setup.n_states = cfg.n_states;
+  fs_setup.horizon = cfg.horizon;
+  fs_setup.seed = cfg.seed;
+  fs_setup.threads = cfg.threads;
+  auto engine = make_model_fitness_engine(fs_setup, model);
+  const ResolvedSetup resolved = resolve(fs_setup);
+  auto model_fitness = [&](const policy::Policy& p) {
+    const auto c = policy::CompiledPolicy::compile(p, spec);
+    const policy::CompiledPolicy* ptr = &c;
+    FitnessResult r;
+    engine->evaluate(std::span<const policy::CompiledPolicy* const>(&ptr, 1), std::span<FitnessResult>(&r, 1));
+    return r.fitness;
+  };
+  double active_fitness = -std::numeric_limits<double>::infinity();
+  if (active) {
+    active_fitness = model_fitness(*active);
+    run.say("trainer: active policy v" + std::to_string(active->version) + " has model fitness " + num(active_fitness));
+  }
+  summary["active_model_fitness_at_start"] = std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr);
+
+  const FlatEncoding encoding(spec, cartpole_layout(static_cast<std::size_t>(cfg.rules)), observed_input_ranges(data, spec));
+  run.event("phase", {{"phase", "search"}, {"dimension", encoding.dimension()}, {"complexity", encoding.complexity()}});
+  run.say("trainer: FPSRL, " + std::to_string(cfg.rules) + " rules (complexity " + std::to_string(encoding.complexity()) +
+          ", " + std::to_string(encoding.dimension()) + " parameters), " + std::to_string(cfg.particles) +
+          " particles, " + std::to_string(cfg.rounds) + " rounds of " + std::to_string(cfg.iterations) +
+          " iterations; F~ over " + std::to_string(resolved.n_states) + " start states, horizon " +
+          std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
+  std::ofstream curve(run.path("curve.csv"), std::ios::trunc);
+  curve << "round,iteration,evaluations,seconds,best,mean\n";
+  const PolicyBatchFitness batch = [&](std::span<const policy::CompiledPolicy* const> ps, std::span<double> f) {
+    std::vector<FitnessResult> r(ps.size());
+    engine->evaluate(ps, r);
+    for (std::size_t i = 0; i < ps.size(); ++i) f[i] = r[i].fitness;
+  };
+  std::optional<policy::Policy> best;
+  double best_fitness = -std::numeric_limits<double>::infinity();
+  std::uint64_t evaluations = 0;
+  const double t_search = run.elapsed();
+  int rounds_done = 0;
+  for (int round = 0; round < cfg.rounds && !g_stop; ++round) {
+    if (cfg.search_seconds > 0 && run.elapsed() - t_search >= cfg.search_seconds) break;
+    PsoConfig pso;
+    pso.particles = static_cast<std::size_t>(cfg.particles);
+    pso.max_iterations = static_cast<std::size_t>(cfg.iterations);
+    pso.topology = parse_topology(cfg.topology);
+    pso.seed = cfg.seed * 1000 + static_cast<std::uint64_t>(round);
+    if (cfg.search_seconds > 0) pso.max_seconds = std::max(1.0, cfg.search_seconds - (run.elapsed() - t_search));
+    std::vector<double> initial;
+    if (best) initial = encoding.encode(*best);
+    const FpsrlResult r = run_fpsrl(encoding, spec, batch, pso, initial);
+    for (const auto& pt : r.search.curve) {
+      curve << round << "," << pt.iteration << "," << (evaluations + pt.evaluations) << ","
+            << num(t_search + pt.seconds) << "," << num(std::max(pt.best, best_fitness)) << "," << num(pt.mean) << "\n";
+    }
+    curve.flush();
+    evaluations += r.search.evaluations;
+    ++rounds_done;
+    if (r.fitness > best_fitness) {
+      best_fitness = r.fitness;
+      best = r.policy;
+    }
+    run.event("search", {{"round", round}, {"evaluations", evaluations}, {"best_model_fitness", best_fitness},
+                         {"active_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}});
+    run.say("trainer: round " + std::to_string(round + 1) + "/" + std::to_string(cfg.rounds) + ": " +
+            std::to_string(evaluations) + " evaluations, best F~ " + num(best_fitness) + ", active F~ " +
+            (std::isfinite(active_fitness) ? num(active_fitness) : std::string("none")));
+    if (best && best_fitness > active_fitness + cfg.margin) {
+      nlohmann::json prov{{"method", cfg.method}, {"seed", cfg.seed}, {"round", round}, {"evaluations", evaluations},
+                          {"model_fitness", best_fitness}, {"data", data_path}, {"data_rows", data.rows},
+                          {"data_fingerprint", std::to_string(dataset_fingerprint(data))}, {"model", model_path},
+                          {"fitness", {{"n_states", resolved.n_states}, {"horizon", resolved.horizon}, {"gamma", resolved.gamma},
+                                       {"seed", cfg.seed}, {"states", "train"}}},
+                          {"rules", cfg.rules}, {"particles", cfg.particles}, {"complexity", encoding.complexity()},
+                          {"previous_version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)},
+                          {"previous_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}};
+      const std::string outcome = publish(*best, prov);
+      if (outcome == "live" || !link) active_fitness = best_fitness;
+    }
+  }
+  curve.close();
+
+  // ---- 4. front and summary ----
+  nlohmann::json front = nlohmann::json::array();
+  for (const auto& p : published) {
+    if (p.contains("model_fitness")) front.push_back({{"version", p["version"]}, {"complexity", p["complexity"]}, {"model_fitness", p["model_fitness"]}});
+  }
+  std::ofstream(run.path("front.json")) << nlohmann::json{{"format", "fuzzyrl.front"}, {"format_version", 1}, {"plant", cfg.plant}, {"method", cfg.method}, {"points", front}}.dump(2) << "\n";
+  summary["published"] = published;
+  summary["evaluations"] = evaluations;
+  summary["rounds"] = rounds_done;
+  summary["search_seconds"] = run.elapsed() - t_search;
+  summary["best_model_fitness"] = std::isfinite(best_fitness) ? nlohmann::json(best_fitness) : nlohmann::json(nullptr);
+  summary["active_version"] = active ? nlohmann::json(active->version) : nlohmann::json(nullptr);
+  if (explore_version) summary["exploration_version"] = *explore_version;
+  int swaps = 0;
+  for (const auto& p : published) swaps += (p["outcome"] == "live" && p["method"] != "exploration") ? 1 : 0;
+  summary["swaps"] = swaps;
+  summary["seconds"] = run.elapsed();
+  summary["stopped"] = g_stop.load();
+  std::ofstream(run.path("summary.json")) << summary.dump(2) << "\n";
+  run.event("done", {{"swaps", swaps}, {"evaluations", evaluations}});
+  run.say("trainer: done: " + std::to_string(published.size()) + " published, " + std::to_string(swaps) +
+          " swaps, " + std::to_string(evaluations) + " evaluations");
+  return summary;
+}
+
+}  // namespace fuzzyrl::trainer

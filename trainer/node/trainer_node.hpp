@@ -1,0 +1,75 @@
+#pragma once
+// The trainer node (issue 9): learns policies from plant data and hot-swaps the
+// better ones into a running controller over DDS.
+//
+//   1. data: a data set file (--data), or recorded live: the node publishes the
+//      exploration policy (exploration.hpp) on fuzzyrl/policy, waits until the
+//      controller's status reports it active, then pairs observation k, the action
+//      answering k (computed by that policy version, not HOLD) and observation k + 1
+//      of the same episode into one transition, for `record_seconds`. Written as
+//      data.csv in the format of `fuzzyrl dataset` (plants/dataset/dataset.hpp).
+//   2. world model: train_world_model() on the data -> model.json.
+//   3. search: FPSRL (trainer/fpsrl) in rounds of PSO iterations, each round seeded
+//      with the best policy so far, scored by the model fitness F~ (trainer/fitness).
+//      After each round, when the best candidate's F~ beats the active policy's F~
+//      by more than `margin`, it is published with the next version, and the node
+//      waits (bounded) for the controller's status to report that version active
+//      ("live") or rejected (with the controller's reason).
+//   4. the run folder: data.csv, model.json, policies/v<N>.json (the policy, with a
+//      compact provenance) and policies/v<N>.provenance.json (data, model, method,
+//      seed, evaluations, model fitness, outcome), curve.csv (learning curve),
+//      front.json (complexity vs model fitness of what was published),
+//      events.jsonl (one JSON object per event, for the demo and scripts),
+//      trainer.log (the human log) and summary.json.
+//
+// Thread contract: run_trainer() runs on the calling thread (the DDS listeners run
+// on Fast DDS threads and only store samples under a mutex). It allocates and
+// throws std::invalid_argument for a bad configuration (naming the field) and
+// std::runtime_error when data, DDS or the controller fail.
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace fuzzyrl::trainer {
+
+struct TrainerNodeConfig {
+  std::string plant = "cartpole";
+  std::string method = "fpsrl";  // "fpsrl" ("fgprl" when that method exists)
+  std::string data_path;         // either this ...
+  double record_seconds = 0.0;   // ... or record this long from the live topics
+  std::string run_dir = "runs/trainer";
+  int domain = 0;
+  double margin = 1.0;           // publish when F~(candidate) > F~(active) + margin
+  std::uint64_t seed = 1;
+  // World model.
+  int model_epochs = 0;          // 0 = default_train_config()
+  int model_patience = 0;        // 0 = default
+  // FPSRL.
+  int rules = 4;                 // rules of the cart-pole layout
+  int particles = 40;
+  int rounds = 6;                // publish checks, one after each round
+  int iterations = 15;           // PSO iterations per round
+  std::string topology = "ring"; // PSO neighbourhood: ring or star
+  double search_seconds = 0.0;   // > 0: stop searching after this long
+  // Model fitness.
+  int n_states = 50;
+  int horizon = 0;               // 0 = the paper's (cart-pole 500)
+  int threads = 0;               // 0 = all cores
+  // DDS waits.
+  double discovery_timeout_s = 20.0;  // controller's policy reader and status writer
+  double confirm_timeout_s = 10.0;    // a published version to show up in the status
+  bool publish = true;                // false: offline (no DDS at all; --data only)
+};
+
+// One line of progress (also written to trainer.log).
+using TrainerLog = std::function<void(const std::string&)>;
+
+// Runs the whole node; returns summary.json's content.
+nlohmann::json run_trainer(const TrainerNodeConfig& config, const TrainerLog& log);
+
+// Asks a running trainer to stop after its current step (async-signal-safe).
+void request_trainer_stop();
+
+}  // namespace fuzzyrl::trainer
