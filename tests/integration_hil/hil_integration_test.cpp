@@ -250,9 +250,12 @@ TEST(IntegrationHil, RestartedControllerPicksTheLatestPolicyUpAgain) {
   expect_ok(r);
   const auto* restored = find_reaction(r, "controller_restart", "policy_restored");
   ASSERT_NE(restored, nullptr) << r.report["reactions"].dump() << r.report["faults"].dump();
-  // The plant kept stepping with the held action while no controller answered.
+  // The plant kept stepping with the held action while no controller answered. (How
+  // many of its steps went without a fresh action depends on how fast the old process
+  // dies and the new one matches: seen 0 on a loaded machine, so it is reported, not
+  // asserted.)
   EXPECT_EQ(r.report["plant_nodes"][0]["summary"]["steps"], 120);
-  EXPECT_GT(r.report["stale_steps"].get<int>(), 0);
+  std::fprintf(stderr, "controller restart: %d stale plant steps\n", r.report["stale_steps"].get<int>());
   expect_nothing_lost(r);
 }
 
