@@ -34,7 +34,7 @@ TEST(IntegrationDemo, QuickDemoSwapsAPolicyLiveOverDds) {
   const fs::path dir = fs::temp_directory_path() / ("fuzzyrl_demo_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const std::string cmd = std::string("FUZZYRL_DOMAIN=187 ") + FUZZYRL_CLI + " demo --quick --json --run-dir '" +
+  const std::string cmd = std::string("FUZZYRL_DOMAIN=210 ") + FUZZYRL_CLI + " demo --quick --json --run-dir '" +
                           (dir / "run").string() + "' > '" + (dir / "out.json").string() + "' 2> '" +
                           (dir / "err.txt").string() + "'";
   const int rc = std::system(cmd.c_str());
