@@ -37,14 +37,12 @@ double IbNumpyRandom::uniform() {
 
 double IbNumpyRandom::exponential(double scale) { return scale * (-std::log(1.0 - uniform())); }
 
-// legacy_gauss: Marsaglia's polar method; the second value of a pair is cached.
-double IbNumpyRandom::gauss() {
-  if (has_gauss_) {
-    has_gauss_ = false;
-    const double cached = gauss_;
-    gauss_ = 0.0;
-    return cached;
-  }
+namespace {
+
+// Marsaglia's polar method, numpy's legacy_gauss arithmetic exactly: returns one
+// standard normal and stores the second of the pair in *second (both generators cache it).
+template <class Uniform>
+double polar_gauss_pair(Uniform&& uniform, double* second) {
   double x1 = 0.0;
   double x2 = 0.0;
   double r2 = 0.0;
@@ -54,9 +52,23 @@ double IbNumpyRandom::gauss() {
     r2 = x1 * x1 + x2 * x2;
   } while (r2 >= 1.0 || r2 == 0.0);
   const double f = std::sqrt(-2.0 * std::log(r2) / r2);
-  gauss_ = f * x1;
-  has_gauss_ = true;
+  *second = f * x1;
   return f * x2;
+}
+
+}  // namespace
+
+// legacy_gauss: Marsaglia's polar method; the second value of a pair is cached.
+double IbNumpyRandom::gauss() {
+  if (has_gauss_) {
+    has_gauss_ = false;
+    const double cached = gauss_;
+    gauss_ = 0.0;
+    return cached;
+  }
+  const double value = polar_gauss_pair([this] { return uniform(); }, &gauss_);
+  has_gauss_ = true;
+  return value;
 }
 
 double IbNumpyRandom::normal(double mean, double sd) { return mean + sd * gauss(); }
@@ -146,18 +158,9 @@ double IbFastRandom::gauss() {
     has_gauss_ = false;
     return gauss_;
   }
-  double x1 = 0.0;
-  double x2 = 0.0;
-  double r2 = 0.0;
-  do {
-    x1 = 2.0 * uniform() - 1.0;
-    x2 = 2.0 * uniform() - 1.0;
-    r2 = x1 * x1 + x2 * x2;
-  } while (r2 >= 1.0 || r2 == 0.0);
-  const double f = std::sqrt(-2.0 * std::log(r2) / r2);
-  gauss_ = f * x1;
+  const double value = polar_gauss_pair([this] { return uniform(); }, &gauss_);
   has_gauss_ = true;
-  return f * x2;
+  return value;
 }
 
 double IbFastRandom::normal(double mean, double sd) { return mean + sd * gauss(); }
