@@ -66,13 +66,15 @@ ControllerConfig parse_config(const std::string& text, const std::string& source
   static const std::set<std::string> known{
       "plant",       "rate_hz",  "watchdog_periods", "safe_action", "policy_file",      "domain",
       "history",     "publish_every_cycle", "bumpless_max_step", "bumpless_actions", "lock_memory",
-      "priority",    "cpu",      "io_cpu",           "transport", "action_reliable",   "status_rate_hz",   "seconds"};
+      "priority",    "cpu",      "io_cpu",           "transport", "action_reliable",   "status_rate_hz",   "seconds",
+      "trigger"};
   for (const auto& [key, node] : t) {
     if (!known.contains(std::string(key.str()))) fail(source, std::string(key.str()), "unknown key");
   }
   ControllerConfig c;
   c.plant = get(t, source, "plant", c.plant);
   c.rate_hz = get(t, source, "rate_hz", c.rate_hz);
+  c.trigger = get(t, source, "trigger", c.trigger);
   c.watchdog_periods = get(t, source, "watchdog_periods", c.watchdog_periods);
   c.safe_action = get_numbers(t, source, "safe_action");
   c.policy_file = get(t, source, "policy_file", c.policy_file);
@@ -106,6 +108,9 @@ void check_config(const ControllerConfig& c, const std::string& source) {
   if (spec == nullptr) fail(source, "plant", "unknown plant '" + c.plant + "' (cartpole or ib)");
   if (!std::isfinite(c.rate_hz) || c.rate_hz <= 0.0 || c.rate_hz > 20000.0) {
     fail(source, "rate_hz", "must be in (0, 20000], got " + std::to_string(c.rate_hz));
+  }
+  if (c.trigger != "time" && c.trigger != "observation") {
+    fail(source, "trigger", "must be \"time\" or \"observation\", got \"" + c.trigger + "\"");
   }
   if (c.watchdog_periods < 1) fail(source, "watchdog_periods", "must be >= 1");
   if (!c.safe_action.empty() && c.safe_action.size() != spec->actions.size()) {

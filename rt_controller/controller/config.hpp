@@ -14,6 +14,9 @@ namespace fuzzyrl::controller {
 struct ControllerConfig {
   std::string plant = "cartpole";       // "cartpole" or "ib"
   double rate_hz = 1000.0;              // controller cycle rate
+  // "time": a cycle at each period deadline; "observation": a cycle as soon as an
+  // observation arrives (the watchdog still runs at least once per period).
+  std::string trigger = "time";
   int watchdog_periods = 50;            // observation older than this many periods: HOLD
   std::vector<double> safe_action;      // one per plant action; empty = all zero
   std::string policy_file;              // initial policy (JSON), optional

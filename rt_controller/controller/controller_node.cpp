@@ -118,6 +118,7 @@ ControllerNode::ControllerNode(const ControllerConfig& config, std::function<voi
   o.publish_every_cycle = config_.publish_every_cycle;
   o.bumpless_max_step = config_.bumpless_max_step;
   o.bumpless_actions = config_.bumpless_actions;
+  observation_trigger_ = config_.trigger == "observation";
   core_ = std::make_unique<ControllerCore>(o);
   loop_ = std::make_unique<PeriodicLoop>(o.period_ns);
   intake_ = std::make_unique<PolicyIntake>(*spec_, core_->window_depth());
@@ -152,6 +153,7 @@ void ControllerNode::start() {
 
 void ControllerNode::stop() {
   if (!started_.load() || stop_.exchange(true)) return;
+  if (observation_trigger_) observation_signal_.post(monotonic_ns());  // do not wait for the timeout
   core_->wake_writer();
   policy_cv_.notify_all();
   if (rt_thread_.joinable()) rt_thread_.join();
@@ -169,8 +171,15 @@ void ControllerNode::rt_main() {
   // Fault the stack in now so the loop does not page-fault on first use.
   volatile char stack[64 * 1024];
   for (std::size_t i = 0; i < sizeof(stack); i += 4096) stack[i] = 0;
+  rt_report_.lines.push_back(observation_trigger_
+                                 ? "trigger: observation (wakes on arrival via futex; watchdog timeout one period)"
+                                 : "trigger: time (one cycle per period deadline)");
   rt_ready_.store(true);
-  loop_->run(stop_, [this](std::int64_t, std::int64_t wake) { core_->cycle(wake); });
+  if (observation_trigger_) {
+    loop_->run_triggered(stop_, observation_signal_, [this](std::int64_t, std::int64_t wake) { core_->cycle(wake); });
+  } else {
+    loop_->run(stop_, [this](std::int64_t, std::int64_t wake) { core_->cycle(wake); });
+  }
 }
 
 void ControllerNode::writer_main() {
@@ -227,6 +236,7 @@ void ControllerNode::on_observation_sample(const void* raw) {
   std::lock_guard<std::mutex> lock(observation_mutex_);
   s.received_ns = monotonic_ns();
   core_->write_observation(s);
+  if (observation_trigger_) observation_signal_.post(s.received_ns);
 }
 
 void ControllerNode::enqueue_policy(policy::Policy p) {
@@ -312,6 +322,8 @@ void ControllerNode::publish_status() {
   s.last_swap_stamp_ns(k.last_swap_ns.load(std::memory_order_relaxed));
   s.rejected_observations(rejected_observations_.load());
   s.invalid_observations(k.invalid_observations.load(std::memory_order_relaxed));
+  s.invalid_actions(k.invalid_actions.load(std::memory_order_relaxed));
+  s.actions_dropped(k.actions_dropped.load(std::memory_order_relaxed));
   {
     std::lock_guard<std::mutex> lock(policy_mutex_);
     s.last_rejected_version(last_rejected_version_);

@@ -2,6 +2,7 @@
 // ControllerNode: the controller process's threads around a ControllerCore.
 //
 //   DDS observation listener --LatestValue--> RT thread (PeriodicLoop + core.cycle)
+//     (trigger = "observation": the listener also posts a WakeSignal the RT thread sleeps on)
 //   RT thread --SpscRing<ActionSample>--> writer thread --> action topic
 //   RT thread --SpscRing<CycleTiming>--> policy/status thread --> status topic
 //   policy topic listener --queue--> policy/status thread --PolicySlot--> RT thread
@@ -88,6 +89,8 @@ class ControllerNode {
   std::thread rt_thread_, writer_thread_, policy_thread_;
   SettingsReport rt_report_;
   std::atomic<bool> rt_ready_{false};
+  bool observation_trigger_ = false;  // config trigger = "observation"
+  WakeSignal observation_signal_;     // DDS reader thread -> RT thread (observation trigger)
 
   std::mutex observation_mutex_;  // DDS listener threads only, never the RT thread
   std::atomic<std::uint64_t> rejected_observations_{0};

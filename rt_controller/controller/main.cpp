@@ -1,6 +1,6 @@
 // fuzzyrl-controller: the real-time fuzzy controller node (issue 7).
 //
-//   fuzzyrl-controller --config F [--policy P.json] [--domain N] [--seconds S]
+//   fuzzyrl-controller --config F [--policy P.json] [--domain N] [--seconds S] [--trigger time|observation]
 //
 // Runs until SIGINT/SIGTERM (or for S seconds), then stops its threads and deletes
 // its DDS participant before exiting. Exit codes: 0 ok, 2 bad configuration or
@@ -53,7 +53,7 @@ int wait_for_stop(double seconds) {
 int main(int argc, char** argv) {
   CLI::App app{"fuzzyrl-controller: fixed-rate fuzzy controller over Fast DDS with policy hot swap",
                "fuzzyrl-controller"};
-  std::string config_path, policy_path, transport;
+  std::string config_path, policy_path, transport, trigger;
   std::optional<int> domain, priority, cpu;
   std::optional<double> seconds, rate;
   app.add_option("--config", config_path, "TOML config file (config/controller/*.toml)")->required();
@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   app.add_option("--priority", priority, "SCHED_FIFO priority, 0 = normal scheduling");
   app.add_option("--cpu", cpu, "pin the real-time thread to this CPU, -1 = no pinning");
   app.add_option("--transport", transport, "default, shm or udp");
+  app.add_option("--trigger", trigger, "time (a cycle per period) or observation (a cycle per arrival)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -88,6 +89,7 @@ int main(int argc, char** argv) {
     if (priority) config.priority = *priority;
     if (cpu) config.cpu = *cpu;
     if (!transport.empty()) config.transport = transport;
+    if (!trigger.empty()) config.trigger = trigger;
     if (!policy_path.empty()) config.policy_file = policy_path;
     fuzzyrl::controller::check_config(config, "command line");
     node.emplace(config, log_line);
@@ -114,7 +116,7 @@ int main(int argc, char** argv) {
   }
 
   log_line("plant " + config.plant + ", " + std::to_string(config.rate_hz) + " Hz, domain " +
-           std::to_string(config.domain) + ", transport " + config.transport + ", watchdog " +
+           std::to_string(config.domain) + ", transport " + config.transport + ", trigger " + config.trigger + ", watchdog " +
            std::to_string(config.watchdog_periods) + " periods");
   node->start();
   log_line("running");

@@ -40,6 +40,7 @@ struct CycleTiming {
   std::int64_t wake_ns = 0;
   std::int64_t end_ns = 0;
   std::uint32_t missed = 0;  // deadlines skipped after this cycle
+  std::uint8_t trigger = 0;  // 0: deadline (timer), 1: observation posted (deadline_ns = post time)
 };
 
 // Controller states; the numbers are those of msg::ControllerState.

@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <thread>
 #include <new>
 #include <vector>
 
@@ -157,6 +160,49 @@ TEST(ControllerAlloc, PeriodicLoopAllocatesNothing) {
     EXPECT_EQ(g_allocations.load(), 0);
   }
   EXPECT_EQ(loop.cycles(), 350u);
+}
+
+// The observation-triggered loop (futex wait with an absolute timeout) on the RT side
+// and the poster (write + WakeSignal::post) on the reader side allocate nothing
+// either. The poster pauses now and then so that timeout cycles (and the watchdog)
+// run under the counter too. Counting is process-wide, so both threads are covered.
+TEST(ControllerAlloc, ObservationTriggeredLoopAllocatesNothing) {
+  ControllerCore core(test::cartpole_options(1'000'000));
+  core.slot().offer(test::make_active(test::random_cartpole(1, 1)));
+  PeriodicLoop loop(1'000'000);
+  WakeSignal signal;
+  std::atomic<bool> stop{false}, poster_stop{false};
+  std::thread poster([&] {  // created before counting: starting a thread allocates
+    std::uint64_t seq = 0;
+    while (!poster_stop.load()) {
+      for (int i = 0; i < 20 && !poster_stop.load(); ++i) {
+        core.write_observation(test::cartpole_obs(++seq));
+        signal.post(monotonic_ns());
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(3));  // a few timeout cycles
+    }
+  });
+  ActionSample a;
+  loop.run_triggered(stop, signal, [&](std::int64_t, std::int64_t wake) { core.cycle(wake); }, 50);  // warm-up
+  while (core.pop_action(a)) {
+  }
+  long allocations = 0, frees = 0;
+  {
+    Guard g;
+    loop.run_triggered(stop, signal, [&](std::int64_t, std::int64_t wake) { core.cycle(wake); }, 300);
+    g_counting = false;
+    allocations = g_allocations.load();
+    frees = g_frees.load();
+  }
+  poster_stop = true;
+  poster.join();
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(frees, 0);
+  EXPECT_EQ(loop.cycles(), 350u);
+  EXPECT_GT(loop.triggered_cycles(), 0u) << "posts must wake the loop";
+  std::fprintf(stderr, "cycles woken by a post %llu of %llu\n", static_cast<unsigned long long>(loop.triggered_cycles()),
+               static_cast<unsigned long long>(loop.cycles()));
 }
 
 }  // namespace

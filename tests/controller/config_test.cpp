@@ -36,6 +36,7 @@ transport = "shm"
 action_reliable = false
 status_rate_hz = 5
 seconds = 2.5
+trigger = "observation"
 )",
                               "t.toml");
   EXPECT_EQ(c.plant, "ib");
@@ -49,6 +50,8 @@ seconds = 2.5
   EXPECT_EQ(c.transport, "shm");
   EXPECT_FALSE(c.action_reliable);
   EXPECT_EQ(c.seconds, 2.5);
+  EXPECT_EQ(c.trigger, "observation");
+  EXPECT_EQ(parse_config("", "t.toml").trigger, "time") << "time-triggered unless asked";
 }
 
 TEST(ControllerConfig, BadFilesNameTheKeyAndReason) {
@@ -60,6 +63,8 @@ TEST(ControllerConfig, BadFilesNameTheKeyAndReason) {
   EXPECT_NE(error_of("safe_action = [100]").find("safe_action[0]"), std::string::npos);
   EXPECT_NE(error_of("domain = 500").find("domain"), std::string::npos);
   EXPECT_NE(error_of("transport = \"tcp\"").find("transport"), std::string::npos);
+  EXPECT_NE(error_of("trigger = \"event\"").find("t.toml: trigger: must be \"time\" or \"observation\", got \"event\""),
+            std::string::npos);
   EXPECT_NE(error_of("rate_hzz = 5").find("rate_hzz: unknown key"), std::string::npos);
   EXPECT_NE(error_of("plant = ").find("t.toml:1:"), std::string::npos) << "syntax errors give line and column";
   EXPECT_NE(error_of("priority = 1.5").find("priority: expected an integer"), std::string::npos);

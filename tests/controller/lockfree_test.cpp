@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <thread>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "rt_controller/controller/latest_value.hpp"
 #include "rt_controller/controller/observation_window.hpp"
 #include "rt_controller/controller/policy_slot.hpp"
+#include "rt_controller/controller/rt_thread.hpp"
 #include "rt_controller/controller/spsc_ring.hpp"
 
 namespace fuzzyrl::controller {
@@ -164,6 +166,27 @@ TEST(ControllerHistogram, QuantilesWithinBucketError) {
   EXPECT_EQ(h.quantile(1.0), 10'000'000u);
   h.add(-5);  // negative lateness counts as 0
   EXPECT_EQ(h.quantile(0.0), 0u);
+}
+
+// WakeSignal: a wait returns false at its absolute deadline when nothing was posted,
+// true (at once) when a post came after the value was read, and a post from another
+// thread wakes a waiter whose deadline is far away. Outcomes only, no durations.
+TEST(ControllerWakeSignal, TimesOutSeesEarlierPostsAndWakesAWaiter) {
+  WakeSignal s;
+  const std::uint32_t v0 = s.value();
+  EXPECT_FALSE(s.wait_until(v0, monotonic_ns() + 1'000'000)) << "nothing posted: the deadline ends the wait";
+  EXPECT_FALSE(s.wait_until(v0, monotonic_ns() - 1)) << "a deadline in the past returns at once";
+  s.post(123);
+  EXPECT_TRUE(s.wait_until(v0, monotonic_ns() + 60'000'000'000)) << "posted after v0 was read: no sleep";
+  EXPECT_EQ(s.last_post_ns(), 123);
+  const std::uint32_t v1 = s.value();
+  EXPECT_NE(v1, v0);
+  std::atomic<bool> woke{false};
+  std::thread waiter([&] { woke = s.wait_until(v1, monotonic_ns() + 60'000'000'000); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  s.post(456);
+  waiter.join();  // bounded by the post (the 60-s deadline is only a safety net)
+  EXPECT_TRUE(woke.load());
 }
 
 }  // namespace

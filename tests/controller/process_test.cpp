@@ -316,6 +316,53 @@ TEST(ControllerProcess, ControlsSwapsRejectsHoldsAndStopsCleanly) {
   std::filesystem::remove_all(dir);
 }
 
+// trigger = "observation" (here by the --trigger flag): exact actions, the new status
+// counters, and HOLD by the watchdog timeout once observations stop.
+TEST(ControllerProcess, ObservationTriggerAnswersExactlyAndHoldsWhenObservationsStop) {
+  const int domain = 174;
+  const auto dir = temp_dir("trigger");
+  const auto config = write_config(dir, "");
+  TestPeer peer(domain);
+  const auto p1 = test::random_cartpole(31, 1);
+  peer.publish(p1);
+  Child child({FUZZYRL_CONTROLLER_EXE, "--config", config.string(), "--domain", std::to_string(domain), "--seconds",
+               "60", "--trigger", "observation"},
+              dir / "stderr.txt");
+  ASSERT_TRUE(child.started());
+  ASSERT_TRUE(wait_until([&] { return peer.matched(); }, milliseconds(15000))) << child.stderr_text();
+  std::uint64_t seq = 0;
+  std::vector<msg::Action> got;
+  const auto c1 = policy::CompiledPolicy::compile(p1, policy::cartpole_spec());
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] {
+    int n = 0;
+    for (const auto& a : got) n += a.policy_version() == 1 ? 1 : 0;
+    return n >= 20 && peer.have_status && peer.status.state() == msg::RUNNING;
+  }, milliseconds(10000))) << child.stderr_text();
+  for (const auto& a : got) {
+    if (a.policy_version() != 1) continue;
+    EXPECT_FALSE(a.hold());
+    EXPECT_EQ(a.values()[0], test::expected_cartpole_action(c1, a.obs_seq())[0]) << "obs " << a.obs_seq();
+  }
+  EXPECT_EQ(peer.status.invalid_actions(), 0u);
+  EXPECT_EQ(peer.status.actions_dropped(), 0u);
+  // No more observations: only the timeout wakes the loop, and its watchdog holds.
+  const auto holds_before = peer.status.hold_entries();
+  ASSERT_TRUE(wait_until(
+      [&] {
+        peer.poll_status();
+        return peer.status.state() == msg::HOLD && peer.status.hold_entries() > holds_before;
+      },
+      milliseconds(10000)))
+      << child.stderr_text();
+  got.clear();
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.status.state() == msg::RUNNING; }, milliseconds(10000)));
+  child.signal(SIGTERM);
+  EXPECT_EQ(child.wait(milliseconds(10000)), 0) << child.stderr_text();
+  const std::string log = child.stderr_text();
+  EXPECT_NE(log.find("trigger: observation"), std::string::npos) << log;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ControllerProcess, BadConfigurationExitsWithTheKeyNamed) {
   const auto dir = temp_dir("badcfg");
   {

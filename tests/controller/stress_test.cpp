@@ -1,6 +1,8 @@
 // Threads as in the controller node, without DDS: an observation writer, the RT loop,
 // a policy thread swapping a new version at every cycle, and a consumer that checks
 // every action against the policy its version names. Run under the tsan preset too.
+// Both loops: time-triggered (PeriodicLoop::run) and observation-triggered
+// (PeriodicLoop::run_triggered, the observation thread posting a WakeSignal).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -24,7 +26,7 @@ struct Result {
   std::uint64_t actions = 0, mismatches = 0, version_regressions = 0, versions_seen = 0, timings = 0;
 };
 
-Result run_stress(std::chrono::milliseconds duration, std::int64_t period_ns) {
+Result run_stress(std::chrono::milliseconds duration, std::int64_t period_ns, bool observation_trigger) {
   auto options = test::cartpole_options(period_ns);
   options.watchdog_periods = 1000;
   ControllerCore core(options);
@@ -32,12 +34,21 @@ Result run_stress(std::chrono::milliseconds duration, std::int64_t period_ns) {
   std::atomic<bool> stop{false};
   Result r;
 
-  std::thread rt([&] { loop.run(stop, [&](std::int64_t, std::int64_t wake) { core.cycle(wake); }); });
+  WakeSignal signal;
+  std::thread rt([&] {
+    auto cycle = [&](std::int64_t, std::int64_t wake) { core.cycle(wake); };
+    if (observation_trigger) {
+      loop.run_triggered(stop, signal, cycle);
+    } else {
+      loop.run(stop, cycle);
+    }
+  });
 
   std::thread observations([&] {
     std::uint64_t seq = 0;
     while (!stop.load()) {
       core.write_observation(test::cartpole_obs(++seq));
+      if (observation_trigger) signal.post(monotonic_ns());
       std::this_thread::sleep_for(std::chrono::microseconds(150));
     }
   });
@@ -96,8 +107,7 @@ Result run_stress(std::chrono::milliseconds duration, std::int64_t period_ns) {
   return r;
 }
 
-TEST(ControllerStress, SwapEveryCycleEveryActionMatchesItsVersion) {
-  const Result r = run_stress(std::chrono::milliseconds(10000), 1'000'000);
+void expect_clean(const Result& r) {
   std::fprintf(stderr, "actions %llu, versions %llu, timings %llu\n", static_cast<unsigned long long>(r.actions),
                static_cast<unsigned long long>(r.versions_seen), static_cast<unsigned long long>(r.timings));
   EXPECT_GT(r.actions, 1000u);
@@ -105,6 +115,71 @@ TEST(ControllerStress, SwapEveryCycleEveryActionMatchesItsVersion) {
   EXPECT_EQ(r.mismatches, 0u) << "an action differs from what its version computes";
   EXPECT_EQ(r.version_regressions, 0u);
   EXPECT_GT(r.timings, 1000u);
+}
+
+TEST(ControllerStress, ObservationTriggeredSwapEveryCycleEveryActionMatchesItsVersion) {
+  expect_clean(run_stress(std::chrono::milliseconds(10000), 1'000'000, true));
+}
+
+// The observation-triggered loop still runs the watchdog when observations stop (the
+// futex wait times out at least once per period): RUNNING -> HOLD with the safe
+// action, and back to RUNNING when they resume. Waits are bounded; nothing is timed.
+TEST(ControllerStress, ObservationTriggeredLoopHoldsWhenObservationsStop) {
+  auto options = test::cartpole_options(1'000'000);
+  options.watchdog_periods = 5;
+  options.safe_action = {0.0};
+  ControllerCore core(options);
+  core.slot().offer(test::make_active(test::random_cartpole(3, 1)));
+  PeriodicLoop loop(1'000'000);
+  WakeSignal signal;
+  std::atomic<bool> stop{false}, posting{true}, poster_stop{false};
+  std::thread rt([&] { loop.run_triggered(stop, signal, [&](std::int64_t, std::int64_t wake) { core.cycle(wake); }); });
+  std::thread poster([&] {
+    std::uint64_t seq = 0;
+    while (!poster_stop.load()) {
+      if (posting.load()) {
+        core.write_observation(test::cartpole_obs(++seq));
+        signal.post(monotonic_ns());
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  });
+  auto state = [&] { return static_cast<State>(core.counters().state.load()); };
+  auto wait_for = [&](State s) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (state() != s && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return state() == s;
+  };
+  EXPECT_TRUE(wait_for(State::kRunning)) << "observations must start the controller";
+  posting = false;
+  const bool held = wait_for(State::kHold);
+  const auto hold_entries = core.counters().hold_entries.load();
+  const auto timeouts = loop.cycles() - loop.triggered_cycles();
+  // Once in HOLD, the last action pushed is the safe one.
+  ActionSample a, last;
+  bool any = false;
+  while (core.pop_action(a)) {
+    last = a;
+    any = true;
+  }
+  posting = true;
+  const bool resumed = wait_for(State::kRunning);
+  poster_stop = true;
+  poster.join();
+  stop = true;
+  rt.join();
+  EXPECT_TRUE(held) << "no observations: the watchdog must put the triggered loop in HOLD";
+  EXPECT_GE(hold_entries, 1u);
+  EXPECT_GT(timeouts, 0u) << "HOLD is reached by timeout cycles, not by posts";
+  ASSERT_TRUE(any);
+  EXPECT_TRUE(last.hold);
+  EXPECT_EQ(last.policy_version, 0u);
+  EXPECT_EQ(last.values[0], 0.0);
+  EXPECT_TRUE(resumed) << "fresh observations must resume RUNNING";
+}
+
+TEST(ControllerStress, SwapEveryCycleEveryActionMatchesItsVersion) {
+  expect_clean(run_stress(std::chrono::milliseconds(10000), 1'000'000, false));
 }
 
 }  // namespace

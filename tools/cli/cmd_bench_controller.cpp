@@ -1,4 +1,4 @@
-// `fuzzyrl bench controller --rate HZ --seconds S [--json]`: the real-time controller
+// `fuzzyrl bench controller --rate HZ --seconds S [--repeats N] [--trigger T] [--json]`: the real-time controller
 // measured side by side with the machine's own limits (issue 7).
 //
 // Everything runs in this one process: the controller (ControllerNode: RT thread,
@@ -12,6 +12,11 @@
 //   (c) end-to-end observation publication -> action arrival at the plant, with its parts;
 //   (d) raw ping-pong (Observation out, Action back) on the same transport and QoS;
 //   (e) hot-swap latency (policy published -> first action computed by it), 1,000 swaps.
+// (b), (c) and (e) run once per controller trigger ("time": a cycle per period;
+// "observation": a cycle per observation arrival). The phases are repeated
+// (--repeats N) and interleaved: repeat 1 of every variant, then repeat 2, ..., and
+// each target is judged on the median over repeats of the ratio measured within the
+// same repeat, because on a shared virtual machine single phases swing by 20x.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -63,8 +68,23 @@ struct Options {
   std::string tuning = "both";     // normal, rt, both
   int domain = 90;
   double plant_lead_us = 250.0;  // < 0: free-running plant phase
+  int repeats = 5;
+  std::string trigger = "both";  // time, observation, both
   bool json = false;
 };
+
+// "1.23 1.10 0.98" (1, 5, 15 min), recorded beside each phase: the machine is shared.
+std::string load_average() {
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  if (f == nullptr) return "?";
+  double a = 0, b = 0, c = 0;
+  const int n = std::fscanf(f, "%lf %lf %lf", &a, &b, &c);
+  std::fclose(f);
+  if (n != 3) return "?";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.2f %.2f %.2f", a, b, c);
+  return buf;
+}
 
 void progress(const std::string& line) { std::fprintf(stderr, "bench controller: %s\n", line.c_str()); }
 
@@ -171,7 +191,7 @@ struct E2eRecords {
 };
 
 // (b), (c), (e): the controller with a plant and a trainer on their own participants.
-json controller_run(const Options& o, bool rt, const std::string& transport, int domain) {
+json controller_run(const Options& o, bool rt, const std::string& transport, int domain, const std::string& trigger) {
   const auto period = static_cast<std::int64_t>(1e9 / o.rate_hz);
   const auto n_obs = static_cast<std::size_t>(o.rate_hz * o.seconds);
   const std::size_t capacity = n_obs + kSwaps * 8 + 1000;
@@ -190,6 +210,7 @@ json controller_run(const Options& o, bool rt, const std::string& transport, int
   c.cpu = rt ? kRtCpu : -1;
   c.io_cpu = rt ? kRtCpu : -1;
   c.transport = transport;
+  c.trigger = trigger;
   c.action_reliable = false;  // real-time QoS: best effort both ways, as the ping-pong
   ctl::NodeHooks hooks;
   hooks.on_action_written = [&](const ctl::ActionSample& a, std::int64_t written) {
@@ -305,6 +326,8 @@ json controller_run(const Options& o, bool rt, const std::string& transport, int
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   node->stop();
   const auto misses_total = node->loop().misses();
+  const auto triggered_cycles = node->loop().triggered_cycles();
+  const auto cycles_total = node->loop().cycles();
   peer.reset();  // no listener runs after this
   node.reset();
 
@@ -344,6 +367,9 @@ json controller_run(const Options& o, bool rt, const std::string& transport, int
   }
   const double swap_seconds = static_cast<double>(swap_end - swap_begin) / 1e9;
   return json{
+      {"trigger", trigger},
+      {"cycles_whole_run", cycles_total},
+      {"cycles_woken_by_observation", triggered_cycles},
       {"controller", {{"lateness_us", percentiles(lateness)}, {"exec_us", percentiles(exec)},
                       {"misses", control_misses}, {"cycles", control_cycles},
                       {"misses_per_s", static_cast<double>(control_misses) / o.seconds},
@@ -436,78 +462,242 @@ double ratio(const json& a, const json& b, const char* key) {
   return den > 0 ? a[key].get<double>() / den : 0.0;
 }
 
-json run_variant(const Options& o, const std::string& transport, bool rt, int domain) {
-  const std::string tuning = rt ? "fifo_pinned" : "normal";
-  progress(transport + "/" + tuning + ": (a) bare loop " + std::to_string(o.seconds) + " s");
-  std::vector<std::string> settings;
-  json bare = bare_loop(o, rt, settings);
-  progress(transport + "/" + tuning + ": (b, c, e) controller " + std::to_string(o.seconds) + " s + " +
-           std::to_string(kSwaps) + " swaps");
-  json ctrl = controller_run(o, rt, transport, domain);
-  progress(transport + "/" + tuning + ": (d) ping-pong");
-  json pp = ping_pong(o, transport, domain);
-  json r{{"transport", transport}, {"tuning", tuning}, {"thread_settings", settings}, {"bare_loop", bare}};
-  r.update(ctrl);
-  r["ping_pong"] = pp;
+// Same-repeat ratios and the issue's thresholds for one controller run against the
+// bare loop and ping-pong of the same repeat.
+json targets_of(const Options& o, const json& ctrl, const json& bare, const json& pp) {
   const double lat_ratio = ratio(ctrl["controller"]["lateness_us"], bare["lateness_us"], "p99");
   const double e2e_ratio = ratio(ctrl["end_to_end_us"], pp["round_trip_us"], "p99");
   const double e2e_nowait_ratio = ratio(ctrl["end_to_end_without_cycle_wait_us"], pp["round_trip_us"], "p99");
   const double swap_p99 = ctrl["swap"]["latency_us"].value("p99", 0.0);
   const double swap_misses_per_s = ctrl["swap"]["controller_misses_per_s"].get<double>();
   const double bare_misses_per_s = bare["misses_per_s"].get<double>();
-  r["targets"] = {
+  // A bare loop without misses is floored at one miss over its phase, so that the
+  // ratio stays defined (and a controller with no misses either gets 0).
+  const double swap_misses_ratio = swap_misses_per_s / std::max(bare_misses_per_s, 1.0 / o.seconds);
+  return json{
       {"lateness_p99_ratio_to_bare", lat_ratio}, {"lateness_p99_within_1_5x", lat_ratio > 0 && lat_ratio <= 1.5},
       {"swap_misses_per_s", swap_misses_per_s}, {"bare_misses_per_s", bare_misses_per_s},
+      {"swap_misses_ratio_to_bare", swap_misses_ratio},
       {"swaps_add_no_misses", swap_misses_per_s <= bare_misses_per_s},
       {"e2e_p99_ratio_to_ping_pong", e2e_ratio}, {"e2e_p99_within_2x", e2e_ratio > 0 && e2e_ratio <= 2.0},
       {"e2e_without_cycle_wait_p99_ratio_to_ping_pong", e2e_nowait_ratio},
       {"swap_latency_p99_us", swap_p99}, {"swap_latency_p99_under_5ms", swap_p99 > 0 && swap_p99 < 5000.0}};
+}
+
+// One repeat of one variant: (a), then (b, c, e) for each trigger, then (d).
+json run_repeat(const Options& o, const std::string& transport, bool rt, int repeat,
+                const std::vector<std::string>& triggers) {
+  const std::string tuning = rt ? "fifo_pinned" : "normal";
+  const std::string tag = "[repeat " + std::to_string(repeat + 1) + "/" + std::to_string(o.repeats) + "] " +
+                          transport + "/" + tuning + ": ";
+  json r{{"repeat", repeat}, {"phases", json::array()}};
+  auto phase = [&](const std::string& name, const std::string& what) {
+    const std::string load = load_average();
+    progress(tag + what + " (load " + load + ")");
+    r["phases"].push_back({{"phase", name}, {"loadavg", load}, {"start_ns", ctl::monotonic_ns()}});
+  };
+  char secs[32];
+  std::snprintf(secs, sizeof(secs), "%g s", o.seconds);
+  phase("a", std::string("(a) bare loop ") + secs);
+  std::vector<std::string> settings;
+  r["bare_loop"] = bare_loop(o, rt, settings);
+  r["thread_settings"] = settings;
+  json per_trigger = json::object();
+  for (const auto& trig : triggers) {
+    phase("bce_" + trig, "(b, c, e) controller, trigger " + trig + ", " + secs + " + " + std::to_string(kSwaps) + " swaps");
+    per_trigger[trig] = controller_run(o, rt, transport, o.domain, trig);
+  }
+  phase("d", std::string("(d) ping-pong ") + secs);
+  r["ping_pong"] = ping_pong(o, transport, o.domain);
+  for (auto& [trig, ctrl] : per_trigger.items()) ctrl["targets"] = targets_of(o, ctrl, r["bare_loop"], r["ping_pong"]);
+  r["triggers"] = per_trigger;
+  return r;
+}
+
+// Median (mean of the two middle values for an even count), min and max.
+json spread(std::vector<double> v) {
+  if (v.empty()) return json{{"n", 0}};
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  const double median = n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return json{{"n", n}, {"median", median}, {"min", v.front()}, {"max", v.back()}, {"values", v}};
+}
+
+// Per trigger: each target's median/min/max over the repeats and a verdict on the median.
+json summarize(const json& repeats, const std::string& trig) {
+  struct Target {
+    const char* name;
+    const char* key;
+    double limit;
+    bool strict;  // value must be < limit (else <=)
+    const char* rule;
+  };
+  const Target targets[] = {
+      {"lateness_p99_vs_bare", "lateness_p99_ratio_to_bare", 1.5, false, "median of ctrl/bare lateness p99 <= 1.5"},
+      {"swap_misses_vs_bare", "swap_misses_ratio_to_bare", 1.0, false,
+       "median of (misses/s during swaps) / (bare misses/s, floored at 1 per phase) <= 1"},
+      {"e2e_p99_vs_ping_pong", "e2e_p99_ratio_to_ping_pong", 2.0, false, "median of e2e p99 / ping-pong p99 <= 2"},
+      {"swap_latency_p99_us", "swap_latency_p99_us", 5000.0, true, "median of swap latency p99 < 5000 us"},
+  };
+  json out = json::object();
+  for (const auto& t : targets) {
+    std::vector<double> v;
+    int met = 0;
+    for (const auto& r : repeats) {
+      if (!r["triggers"].contains(trig)) continue;
+      const double x = r["triggers"][trig]["targets"][t.key].get<double>();
+      v.push_back(x);
+      if (x > 0 || std::string(t.key) == "swap_misses_ratio_to_bare") {
+        if (t.strict ? x < t.limit : x <= t.limit) ++met;
+      }
+    }
+    json s = spread(v);
+    const double med = s.value("median", 0.0);
+    const bool measured = !v.empty() && (med > 0 || std::string(t.key) == "swap_misses_ratio_to_bare");
+    s["rule"] = t.rule;
+    s["met_in_repeats"] = met;
+    s["verdict"] = measured && (t.strict ? med < t.limit : med <= t.limit) ? "met" : "not met";
+    out[t.name] = s;
+  }
+  std::vector<double> nowait, e2e, pp, lat, bare;
+  for (const auto& r : repeats) {
+    if (!r["triggers"].contains(trig)) continue;
+    const auto& c = r["triggers"][trig];
+    nowait.push_back(c["targets"]["e2e_without_cycle_wait_p99_ratio_to_ping_pong"].get<double>());
+    e2e.push_back(c["end_to_end_us"].value("p99", 0.0));
+    lat.push_back(c["controller"]["lateness_us"].value("p99", 0.0));
+    pp.push_back(r["ping_pong"]["round_trip_us"].value("p99", 0.0));
+    bare.push_back(r["bare_loop"]["lateness_us"].value("p99", 0.0));
+  }
+  out["info"] = {{"e2e_without_cycle_wait_p99_vs_ping_pong", spread(nowait)}, {"e2e_p99_us", spread(e2e)},
+                 {"ping_pong_p99_us", spread(pp)}, {"controller_lateness_p99_us", spread(lat)},
+                 {"bare_lateness_p99_us", spread(bare)}};
+  return out;
+}
+
+// The variant's entry of "runs": the fields of one single run as before (those of the
+// first repeat, first trigger) so that existing scripts keep working, with "targets"
+// now the medians over repeats, plus "repeats" and "summary".
+json variant_entry(const Options& o, const std::string& transport, bool rt, const json& repeats,
+                   const std::vector<std::string>& triggers) {
+  const json& first = repeats.at(0);
+  const std::string& main_trigger = triggers.front();
+  json r{{"transport", transport}, {"tuning", rt ? "fifo_pinned" : "normal"},
+         {"thread_settings", first["thread_settings"]}, {"bare_loop", first["bare_loop"]}};
+  json ctrl = first["triggers"][main_trigger];
+  ctrl.erase("targets");
+  r.update(ctrl);
+  r["ping_pong"] = first["ping_pong"];
+  json summary = json::object();
+  for (const auto& trig : triggers) summary[trig] = summarize(repeats, trig);
+  const json& m = summary[main_trigger];
+  auto med = [&](const char* name) { return m[name].value("median", 0.0); };
+  auto med_key = [&](const char* key) {
+    std::vector<double> v;
+    for (const auto& rep : repeats) v.push_back(rep["triggers"][main_trigger]["targets"][key].get<double>());
+    return spread(v).value("median", 0.0);
+  };
+  r["targets"] = {
+      {"basis", "median over " + std::to_string(repeats.size()) + " repeats of same-repeat values, trigger " + main_trigger},
+      {"lateness_p99_ratio_to_bare", med("lateness_p99_vs_bare")},
+      {"lateness_p99_within_1_5x", m["lateness_p99_vs_bare"]["verdict"] == "met"},
+      {"swap_misses_per_s", med_key("swap_misses_per_s")}, {"bare_misses_per_s", med_key("bare_misses_per_s")},
+      {"swap_misses_ratio_to_bare", med("swap_misses_vs_bare")},
+      {"swaps_add_no_misses", m["swap_misses_vs_bare"]["verdict"] == "met"},
+      {"e2e_p99_ratio_to_ping_pong", med("e2e_p99_vs_ping_pong")},
+      {"e2e_p99_within_2x", m["e2e_p99_vs_ping_pong"]["verdict"] == "met"},
+      {"e2e_without_cycle_wait_p99_ratio_to_ping_pong",
+       m["info"]["e2e_without_cycle_wait_p99_vs_ping_pong"].value("median", 0.0)},
+      {"swap_latency_p99_us", med("swap_latency_p99_us")},
+      {"swap_latency_p99_under_5ms", m["swap_latency_p99_us"]["verdict"] == "met"}};
+  r["repeats"] = repeats;
+  r["summary"] = summary;
+  (void)o;
   return r;
 }
 
 void run(const Options& o) {
   if (!(o.rate_hz > 0 && o.rate_hz <= 20000)) throw UserError("--rate must be in (0, 20000] Hz");
   if (!(o.seconds > 0 && o.seconds <= 600)) throw UserError("--seconds must be in (0, 600]");
+  if (o.repeats < 1 || o.repeats > 100) throw UserError("--repeats must be in 1..100, got " + std::to_string(o.repeats));
   if (o.plant_lead_us >= 1e6 / o.rate_hz) throw UserError("--plant-lead-us must be shorter than one period");
-  std::vector<std::string> transports, tunings;
+  std::vector<std::string> transports, tunings, triggers;
   if (o.transport == "both") transports = {"shm", "udp"};
   else if (o.transport == "shm" || o.transport == "udp") transports = {o.transport};
   else throw UserError("--transport must be shm, udp or both, got '" + o.transport + "'");
   if (o.tuning == "both") tunings = {"normal", "rt"};
   else if (o.tuning == "normal" || o.tuning == "rt") tunings = {o.tuning};
   else throw UserError("--tuning must be normal, rt or both, got '" + o.tuning + "'");
+  if (o.trigger == "both") triggers = {"time", "observation"};
+  else if (o.trigger == "time" || o.trigger == "observation") triggers = {o.trigger};
+  else throw UserError("--trigger must be time, observation or both, got '" + o.trigger + "'");
 
   // Samples must cross the transport even though every participant is in this process.
   eprosima::fastrtps::LibrarySettingsAttributes lib;
   lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
   eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
 
-  json runs = json::array();
+  const double per_repeat_s =
+      static_cast<double>(transports.size() * tunings.size()) *
+      (2.0 * o.seconds + 0.5 + static_cast<double>(triggers.size()) * (o.seconds + kSwaps * 0.004 + 1.0));
+  progress("about " + std::to_string(static_cast<int>(per_repeat_s * o.repeats / 60.0 + 0.5)) + " min: " +
+           std::to_string(o.repeats) + " repeats x " + std::to_string(transports.size() * tunings.size()) +
+           " variants x (a, " + std::to_string(triggers.size()) + " x (b, c, e), d)");
+  const std::string load_begin = load_average();
+  // Interleaved: repeat 1 of every variant, then repeat 2, ... so that a load spike
+  // lands on one repeat of many variants instead of all repeats of one.
+  std::vector<std::pair<std::string, bool>> variants;
   for (const auto& t : transports) {
-    for (const auto& tu : tunings) runs.push_back(run_variant(o, t, tu == "rt", o.domain));
+    for (const auto& tu : tunings) variants.emplace_back(t, tu == "rt");
+  }
+  std::vector<json> repeats(variants.size(), json::array());
+  for (int k = 0; k < o.repeats; ++k) {
+    for (std::size_t i = 0; i < variants.size(); ++i) {
+      repeats[i].push_back(run_repeat(o, variants[i].first, variants[i].second, k, triggers));
+    }
+  }
+  json runs = json::array();
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    runs.push_back(variant_entry(o, variants[i].first, variants[i].second, repeats[i], triggers));
   }
   json out{{"command", "bench controller"},
            {"rate_hz", o.rate_hz},
            {"seconds", o.seconds},
+           {"repeats", o.repeats},
+           {"triggers", triggers},
            {"swaps", kSwaps},
            {"plant_lead_us", o.plant_lead_us},
+           {"loadavg_begin", load_begin},
+           {"loadavg_end", load_average()},
            {"setup", "one process: controller node (RT, writer, policy/status threads, own participant), plant + "
                      "trainer participant, ping-pong pair; Fast DDS intraprocess delivery off; observation and "
-                     "action best effort; fifo_pinned = SCHED_FIFO 80, RT and writer threads on CPU 1"},
+                     "action best effort; fifo_pinned = SCHED_FIFO 80, RT and writer threads on CPU 1; phases "
+                     "interleaved per repeat (a, b/c/e per trigger, d); per-run fields are the first repeat's, "
+                     "\"targets\" are medians over repeats, \"summary\" has median/min/max and a verdict per "
+                     "target and trigger; observation trigger: lateness = wake after the reader's post, deadline "
+                     "misses only for watchdog-timeout cycles"},
            {"runs", runs}};
   if (o.json) {
     std::printf("%s\n", out.dump().c_str());
     return;
   }
+  std::printf("| transport/tuning | trigger | lateness p99 / bare | swap misses / bare | e2e p99 / ping-pong | "
+              "swap p99 us |\n|---|---|---|---|---|---|\n");
   for (const auto& r : runs) {
-    std::printf("%s/%s  bare p99 %.1f us misses %llu | ctrl p99 %.1f us exec p99 %.1f us misses %llu | "
-                "e2e p99 %.1f us (w/o cycle wait %.1f) ping-pong p99 %.1f us | swap p99 %.1f us (%zu)\n",
-                r["transport"].get<std::string>().c_str(), r["tuning"].get<std::string>().c_str(),
-                r["bare_loop"]["lateness_us"].value("p99", 0.0), r["bare_loop"]["misses"].get<unsigned long long>(),
-                r["controller"]["lateness_us"].value("p99", 0.0), r["controller"]["exec_us"].value("p99", 0.0),
-                r["controller"]["misses"].get<unsigned long long>(), r["end_to_end_us"].value("p99", 0.0),
-                r["end_to_end_without_cycle_wait_us"].value("p99", 0.0), r["ping_pong"]["round_trip_us"].value("p99", 0.0),
-                r["swap"]["latency_us"].value("p99", 0.0), r["swap"]["swaps_measured"].get<std::size_t>());
+    for (const auto& [trig, sm] : r["summary"].items()) {
+      auto cell = [&](const char* name) {
+        const auto& x = sm[name];
+        char buf[160];
+        std::snprintf(buf, sizeof(buf), "%.2f [%.2f, %.2f] %s (%d/%zu)", x.value("median", 0.0), x.value("min", 0.0),
+                      x.value("max", 0.0), x["verdict"].get<std::string>().c_str(), x["met_in_repeats"].get<int>(),
+                      x.value("n", std::size_t{0}));
+        return std::string(buf);
+      };
+      std::printf("| %s/%s | %s | %s | %s | %s | %s |\n", r["transport"].get<std::string>().c_str(),
+                  r["tuning"].get<std::string>().c_str(), trig.c_str(), cell("lateness_p99_vs_bare").c_str(),
+                  cell("swap_misses_vs_bare").c_str(), cell("e2e_p99_vs_ping_pong").c_str(),
+                  cell("swap_latency_p99_us").c_str());
+    }
   }
 }
 
@@ -530,6 +720,8 @@ const Registrar kRegistrar{"bench controller", [](CLI::App& app) {
   cmd->add_option("--domain", o->domain, "DDS domain id (default $FUZZYRL_DOMAIN or 90)");
   cmd->add_option("--plant-lead-us", o->plant_lead_us,
                   "plant publishes this long before each controller deadline (default 250); < 0: free phase");
+  cmd->add_option("--repeats", o->repeats, "repeats of every phase, interleaved; targets use medians (default 5)");
+  cmd->add_option("--trigger", o->trigger, "controller trigger: time, observation or both (default both)");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { run(*o); });
 }};
