@@ -2,8 +2,12 @@
 // round trips, and the complexities of the paper's rule structures.
 #include "trainer/fpsrl/encoding.hpp"
 
+#include <array>
+#include <span>
+
 #include <gtest/gtest.h>
 
+#include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/validate.hpp"
 
 namespace fuzzyrl::trainer {
@@ -114,6 +118,41 @@ TEST(EncodingTest, EncodeRejectsOtherStructuresAndDecodeWrongSizes) {
   EXPECT_THROW(enc.decode(four.bounds().high), std::invalid_argument);
   EXPECT_EQ(observation_of_input("c@13"), "c");
   EXPECT_EQ(observation_of_input("theta"), "theta");
+}
+
+// Mirrored pairs: half the parameters, an ordinary policy of the full size and
+// complexity, and the policy's force is odd in the state: pi(-s) = -pi(s).
+TEST(EncodingTest, MirroredPairsHalveTheVectorAndGiveAnOddPolicy) {
+  const FlatEncoding full(policy::cartpole_spec(), cartpole_layout(4), cartpole_ranges());
+  const FlatEncoding mirrored(policy::cartpole_spec(), cartpole_layout(4, true), cartpole_ranges());
+  EXPECT_EQ(mirrored.dimension(), 2u * 9u + 1u);
+  EXPECT_EQ(mirrored.complexity(), full.complexity());
+  std::vector<double> x(mirrored.dimension());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double t = static_cast<double>((k * 3) % 11) / 11.0;
+    x[k] = mirrored.bounds().low[k] + t * (mirrored.bounds().high[k] - mirrored.bounds().low[k]);
+  }
+  const policy::Policy p = mirrored.decode(x);
+  ASSERT_EQ(p.rule_bases[0].rules.size(), 4u);
+  EXPECT_EQ(policy::complexity(p), 125);
+  EXPECT_EQ(mirrored.encode(p), x);
+  const auto compiled = policy::CompiledPolicy::compile(p, policy::cartpole_spec());
+  for (const std::array<double, 4>& s : {std::array<double, 4>{0.3, -1.0, 0.2, 0.5}, std::array<double, 4>{2.9, 4.0, -1.0, 0.0}}) {
+    const std::array<double, 4> m{-s[0], -s[1], -s[2], -s[3]};
+    double a = 0, b = 0;
+    compiled.evaluate(s, std::span<double>(&a, 1));
+    compiled.evaluate(m, std::span<double>(&b, 1));
+    EXPECT_NEAR(a, -b, 1e-9);
+  }
+  // A policy whose second half is not the mirror of the first does not encode.
+  policy::Policy q = p;
+  q.rule_bases[0].rules[3].output += 0.1;
+  EXPECT_THROW(mirrored.encode(q), std::invalid_argument);
+  // Odd rule counts and asymmetric plants are refused.
+  EXPECT_THROW(FlatEncoding(policy::cartpole_spec(), cartpole_layout(3, true), cartpole_ranges()), std::invalid_argument);
+  PolicyLayout ib = ib_layout({{"f@0"}, {"c@0"}, {"h@4"}}, 1);
+  for (RuleBaseLayout& b : ib.bases) b.mirrored = true;
+  EXPECT_THROW(FlatEncoding(policy::ib_spec(), ib, ib_ranges()), std::invalid_argument);
 }
 
 }  // namespace

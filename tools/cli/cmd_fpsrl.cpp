@@ -46,6 +46,7 @@ struct Options {
   int n_states = 100;
   int threads = 0;
   std::size_t baselines = 0;
+  bool mirror = false;
   bool json = false;
 };
 
@@ -100,7 +101,7 @@ trainer::PolicyLayout make_layout(const Options& o, const policy::PlantSpec& spe
   }
   trainer::PolicyLayout layout{spec.name, {}};
   for (std::size_t a = 0; a < spec.actions.size(); ++a) {
-    layout.bases.push_back(trainer::RuleBaseLayout{spec.actions[a].name, per_action[a], o.rules});
+    layout.bases.push_back(trainer::RuleBaseLayout{spec.actions[a].name, per_action[a], o.rules, o.mirror});
   }
   return layout;
 }
@@ -277,6 +278,7 @@ void run(Options o) {
                                   {"iterations", result.search.iterations},
                                   {"evaluations", evaluations},
                                   {"topology", o.topology},
+                                  {"mirrored", o.mirror},
                                   {"seed", o.seed},
                                   {"model_fitness", result.fitness},
                                   {"real_fitness", real.fitness}};
@@ -299,6 +301,7 @@ void run(Options o) {
                          {"stop", trainer::stop_name(result.search.stop)},
                          {"parameters", encoding->dimension()},
                          {"bounds", bounds_source},
+                         {"mirrored", o.mirror},
                          {"seed", o.seed},
                          {"policy", o.out}};
   if (o.baselines > 0) j["baselines"] = baselines;
@@ -336,6 +339,9 @@ const Registrar kRegistrar{"fpsrl", [](CLI::App& app) {
   cmd->add_option("--baselines", o->baselines,
                   "Also score the zero-action policy and the mean of N random policies of the same structure "
                   "on the same model and real states (default 0 = skip)");
+  cmd->add_flag("--mirror", o->mirror,
+                "Cart-pole: rules in mirrored pairs (rule k + N/2 = rule k with centres and output negated, the plant's "
+                "odd symmetry); the swarm tunes half the parameters, the policy keeps N rules and its complexity");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { run(*o); });
 }};

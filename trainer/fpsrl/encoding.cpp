@@ -62,9 +62,9 @@ ValueRange widened(ValueRange r, const std::string& input) {
 
 }  // namespace
 
-PolicyLayout cartpole_layout(std::size_t rules) {
+PolicyLayout cartpole_layout(std::size_t rules, bool mirrored) {
   const policy::PlantSpec& spec = policy::cartpole_spec();
-  return PolicyLayout{spec.name, {RuleBaseLayout{spec.actions[0].name, spec.inputs, rules}}};
+  return PolicyLayout{spec.name, {RuleBaseLayout{spec.actions[0].name, spec.inputs, rules, mirrored}}};
 }
 
 PolicyLayout ib_layout(const std::vector<std::vector<std::string>>& features_per_action, std::size_t top_k,
@@ -129,7 +129,12 @@ FlatEncoding::FlatEncoding(const policy::PlantSpec& spec, PolicyLayout layout,
       const auto index = static_cast<std::size_t>(spec.input_index(input));
       ranges.push_back(widened(input_ranges[index], input));
     }
-    for (std::size_t r = 0; r < base.rules; ++r) {
+    if (base.mirrored && (base.rules % 2 != 0 || layout_.plant != "cartpole")) {
+      throw std::invalid_argument("encoding: mirrored rules need an even number of rules and a symmetric plant (cartpole); got " +
+                                  std::to_string(base.rules) + " rules for '" + layout_.plant + "'");
+    }
+    const std::size_t free_rules = base.mirrored ? base.rules / 2 : base.rules;
+    for (std::size_t r = 0; r < free_rules; ++r) {
       const std::string rule = base.action + ".rule[" + std::to_string(r) + "]";
       for (std::size_t d = 0; d < ranges.size(); ++d) {
         push(ranges[d].low, ranges[d].high, rule + ".center(" + base.inputs[d] + ")");
@@ -162,7 +167,8 @@ policy::Policy FlatEncoding::decode(std::span<const double> x) const {
     policy::RuleBase rb;
     rb.action = base.action;
     const std::size_t dims = base.inputs.size();
-    for (std::size_t r = 0; r < base.rules; ++r) {
+    const std::size_t free_rules = base.mirrored ? base.rules / 2 : base.rules;
+    for (std::size_t r = 0; r < free_rules; ++r) {
       policy::Rule rule;
       for (std::size_t d = 0; d < dims; ++d) {
         rule.dims.push_back(policy::Membership{base.inputs[d], x[k + d], x[k + dims + d]});
@@ -170,6 +176,14 @@ policy::Policy FlatEncoding::decode(std::span<const double> x) const {
       k += 2 * dims;
       rule.output = x[k++];
       rb.rules.push_back(std::move(rule));
+    }
+    if (base.mirrored) {
+      for (std::size_t r = 0; r < free_rules; ++r) {
+        policy::Rule mirror = rb.rules[r];
+        for (policy::Membership& m : mirror.dims) m.center = -m.center;
+        mirror.output = -mirror.output;
+        rb.rules.push_back(std::move(mirror));
+      }
     }
     rb.alpha = x[k++];
     p.rule_bases.push_back(std::move(rb));
@@ -195,8 +209,21 @@ std::vector<double> FlatEncoding::encode(const policy::Policy& p) const {
       throw mismatch(where + " has " + std::to_string(rb.rules.size()) + " rules, layout " +
                      std::to_string(base.rules));
     }
-    for (std::size_t r = 0; r < rb.rules.size(); ++r) {
+    const std::size_t free_rules = base.mirrored ? base.rules / 2 : base.rules;
+    for (std::size_t r = 0; r < free_rules; ++r) {
       const policy::Rule& rule = rb.rules[r];
+      if (base.mirrored) {
+        const policy::Rule& mirror = rb.rules[r + free_rules];
+        bool mirrored = mirror.output == -rule.output && mirror.dims.size() == rule.dims.size();
+        for (std::size_t d = 0; mirrored && d < rule.dims.size(); ++d) {
+          mirrored = mirror.dims[d].input == rule.dims[d].input && mirror.dims[d].center == -rule.dims[d].center &&
+                     mirror.dims[d].sigma == rule.dims[d].sigma;
+        }
+        if (!mirrored) {
+          throw mismatch(where + ".rules[" + std::to_string(r + free_rules) + "] is not the mirror of rules[" +
+                         std::to_string(r) + "]");
+        }
+      }
       bool same = rule.dims.size() == base.inputs.size();
       for (std::size_t d = 0; same && d < rule.dims.size(); ++d) same = rule.dims[d].input == base.inputs[d];
       if (!same) throw mismatch(where + ".rules[" + std::to_string(r) + "] does not read the layout's inputs in order");

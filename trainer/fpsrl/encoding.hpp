@@ -38,6 +38,13 @@ struct RuleBaseLayout {
   std::string action;
   std::vector<std::string> inputs;
   std::size_t rules = 2;
+  // Mirrored pairs (an option beyond the paper, for plants with odd symmetry
+  // f(-s) = -f(s) such as the cart-pole): the vector holds rules / 2 free rules, and
+  // rule k + rules / 2 is rule k with every centre and the output negated (same
+  // widths). The policy is an ordinary policy with `rules` rules and the paper's
+  // complexity; the swarm searches half the parameters, and every policy it can
+  // reach answers a mirrored state with the mirrored force.
+  bool mirrored = false;
 };
 
 struct PolicyLayout {
@@ -47,7 +54,7 @@ struct PolicyLayout {
 
 // Cart-pole: one rule base (force) over theta, theta_dot, rho, rho_dot with `rules`
 // rules; complexity 31 * rules + 1 (63, 125, 187, 249 for 2, 4, 6, 8 rules).
-PolicyLayout cartpole_layout(std::size_t rules);
+PolicyLayout cartpole_layout(std::size_t rules, bool mirrored = false);
 
 // IB: for each action (delta_v, delta_g, delta_h) the first `top_k` names of its
 // ordered feature list, `rules` rules each; two rules and top_k = 1..4 give the
