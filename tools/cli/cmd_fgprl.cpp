@@ -1,0 +1,356 @@
+// `fuzzyrl fgprl`: FGPRL (paper section 2.4) end to end: strongly typed GP of fuzzy
+// policy trees against the world model (F~ on the training start states), a Pareto
+// archive of (complexity, fitness), PSO tuning of every front member, then every
+// tuned member scored on the real plant over the test states. Writes the front file
+// (format "fuzzyrl.fgprl_front", version 1; see docs/notes/fgprl.md).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "plants/dataset/dataset.hpp"
+#include "plants/plant.hpp"
+#include "rt_controller/policy/compiled_policy.hpp"
+#include "rt_controller/policy/policy_json.hpp"
+#include "tools/cli/command.hpp"
+#include "trainer/fgprl/fgprl.hpp"
+#include "trainer/fgprl/tree.hpp"
+#include "trainer/fitness/fitness.hpp"
+#include "trainer/fpsrl/fpsrl.hpp"
+#include "trainer/model/world_model.hpp"
+
+namespace fuzzyrl::cli {
+namespace {
+
+// Default budget: 100 individuals x 20 generations (2,000 GP evaluations plus the
+// local search) and 20 particles x 10 iterations of tuning per front member; on a
+// cart-pole model that is a few minutes on this 2-core machine. The paper's budget
+// is --population 1000 --generations 10000.
+struct Options {
+  std::string plant;
+  std::string model;
+  std::string data;
+  std::string out;
+  std::string policy_dir;
+  std::size_t population = 100;
+  std::size_t generations = 20;
+  std::uint64_t seed = 1;
+  std::uint64_t max_evaluations = 0;
+  double crossover = 0.45;
+  double reproduction = 0.05;
+  double mutation = 0.10;
+  double random = 0.40;
+  std::size_t tournament = 3;
+  std::size_t max_rules = 4;
+  std::size_t max_dims = 4;
+  std::size_t max_nodes = 0;  // 0 => per plant
+  double local_fraction = 0.1;
+  std::size_t local_copies = 2;
+  std::size_t tune_particles = 20;
+  std::size_t tune_iterations = 10;
+  std::uint64_t tune_evaluations = 0;  // per member; overrides tune_iterations
+  int n_states = 100;
+  int threads = 0;
+  bool json = false;
+};
+
+std::vector<trainer::ValueRange> input_ranges(const Options& o, const policy::PlantSpec& spec, std::string& source) {
+  if (!o.data.empty()) {
+    source = "data";
+    try {
+      return trainer::observed_input_ranges(plants::read_dataset(o.data), spec);
+    } catch (const std::exception& e) {
+      throw UserError(std::string("--data: ") + e.what());
+    }
+  }
+  source = "plant nominal ranges";
+  const auto plant = plants::make_plant(spec.name);
+  const auto& names = plant->observation_names();
+  const auto& ranges = plant->observation_ranges();
+  std::vector<trainer::ValueRange> out;
+  for (const std::string& input : spec.inputs) {
+    const std::string obs = trainer::observation_of_input(input);
+    std::size_t k = 0;
+    while (k < names.size() && names[k] != obs) ++k;
+    if (k == names.size()) throw UserError("no observation '" + obs + "' in plant '" + spec.name + "'");
+    out.push_back({ranges[k].low, ranges[k].high});
+  }
+  return out;
+}
+
+std::unique_ptr<trainer::FitnessEngine> make_engine(const Options& o, bool real) {
+  trainer::FitnessSetup setup;
+  setup.plant = o.plant;
+  setup.model_path = real ? "" : o.model;
+  setup.real = real;
+  setup.data_path = o.data;
+  setup.states = real ? "test" : "train";
+  setup.n_states = o.n_states;
+  setup.threads = o.threads;
+  try {
+    return trainer::make_fitness_engine(setup);
+  } catch (const std::exception& e) {
+    throw UserError(std::string(real ? "real plant: " : "--model: ") + e.what());
+  }
+}
+
+std::string data_of_model(const std::string& model_path, const std::string& plant) {
+  try {
+    const auto model = trainer::load_world_model(model_path, plant);
+    if (model->training.contains("data") && model->training["data"].is_string()) {
+      return model->training["data"].get<std::string>();
+    }
+  } catch (const std::exception& e) {
+    throw UserError(std::string("--model: ") + e.what());
+  }
+  return "";
+}
+
+void run(Options o) {
+  const auto start = std::chrono::steady_clock::now();
+  const policy::PlantSpec* spec = policy::find_plant_spec(o.plant);
+  if (spec == nullptr) throw UserError("--plant: '" + o.plant + "' is neither cartpole nor ib");
+  if (o.data.empty()) o.data = data_of_model(o.model, o.plant);
+  if (o.plant == "ib" && o.data.empty()) throw UserError("--data: the IB draws its start states from a data set");
+  if (o.n_states <= 0) throw UserError("--n-states: " + std::to_string(o.n_states) + " is not positive");
+  if (o.threads < 0) throw UserError("--threads: " + std::to_string(o.threads) + " is negative");
+  // Fail before the search, not after it, when the front cannot be written.
+  if (const auto dir = std::filesystem::path(o.out).parent_path(); !dir.empty() && !std::filesystem::is_directory(dir)) {
+    throw UserError("--out: folder " + dir.string() + " does not exist");
+  }
+
+  trainer::fgprl::FgprlConfig cfg;
+  cfg.population = o.population;
+  cfg.generations = o.generations;
+  cfg.seed = o.seed;
+  cfg.max_evaluations = o.max_evaluations;
+  cfg.crossover = o.crossover;
+  cfg.reproduction = o.reproduction;
+  cfg.mutation = o.mutation;
+  cfg.random = o.random;
+  cfg.tournament = o.tournament;
+  cfg.limits.max_rules = o.max_rules;
+  cfg.limits.max_dims = o.max_dims;
+  // Room for every rule base at the rule and dimension limits.
+  cfg.limits.max_nodes = o.max_nodes != 0 ? o.max_nodes : 1 + spec->actions.size() * (2 + o.max_rules * (2 + 4 * o.max_dims));
+  cfg.local_fraction = o.local_fraction;
+  cfg.local_copies = o.local_copies;
+  cfg.tune_particles = o.tune_particles;
+  cfg.tune_iterations = o.tune_iterations;
+  if (o.tune_evaluations > 0) {
+    if (o.tune_particles == 0) throw UserError("--tune-particles: 0 with --tune-evaluations");
+    cfg.tune_iterations = static_cast<std::size_t>(o.tune_evaluations / o.tune_particles);
+    if (cfg.tune_iterations == 0) {
+      throw UserError("--tune-evaluations: " + std::to_string(o.tune_evaluations) + " is less than one swarm of " +
+                      std::to_string(o.tune_particles) + " particles");
+    }
+  }
+  cfg.progress = true;
+  try {
+    trainer::fgprl::check_config(cfg, spec->actions.size());
+  } catch (const std::invalid_argument& e) {
+    throw UserError(std::string("bad option: ") + e.what());
+  }
+
+  std::string bounds_source;
+  std::unique_ptr<trainer::fgprl::FloatBounds> bounds;
+  try {
+    bounds = std::make_unique<trainer::fgprl::FloatBounds>(*spec, input_ranges(o, *spec, bounds_source));
+  } catch (const std::invalid_argument& e) {
+    throw UserError(e.what());
+  }
+
+  auto model_engine = make_engine(o, false);
+  const trainer::ResolvedSetup resolved = [&] {
+    trainer::FitnessSetup s;
+    s.plant = o.plant;
+    s.n_states = o.n_states;
+    s.threads = o.threads;
+    return trainer::resolve(s);
+  }();
+  std::fprintf(stderr,
+               "fgprl: %s, population %zu, generations %zu, max %zu rules x %zu dims, local search %.3g x %zu, "
+               "tuning %zu x %zu per member, %d start states, %d threads, bounds from %s\n",
+               o.plant.c_str(), cfg.population, cfg.generations, cfg.limits.max_rules, cfg.limits.max_dims,
+               cfg.local_fraction, cfg.local_copies, cfg.tune_particles, cfg.tune_iterations, resolved.n_states,
+               resolved.threads, bounds_source.c_str());
+  const trainer::PolicyBatchFitness fitness = [&](std::span<const policy::CompiledPolicy* const> ps,
+                                                  std::span<double> out) {
+    std::vector<trainer::FitnessResult> r(ps.size());
+    model_engine->evaluate(ps, r);
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = r[i].fitness;
+  };
+  trainer::fgprl::FgprlResult result;
+  try {
+    result = trainer::fgprl::run_fgprl(*spec, *bounds, fitness, cfg);
+  } catch (const std::invalid_argument& e) {
+    throw UserError(e.what());
+  }
+  const double search_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double generations_s = result.curve.empty() ? 0.0 : result.curve.back().seconds;
+
+  // Real fitness of the tuned front on the test states, in one call.
+  const auto real_start = std::chrono::steady_clock::now();
+  auto real_engine = make_engine(o, true);
+  std::vector<policy::Policy> policies;
+  std::vector<policy::CompiledPolicy> compiled;
+  for (const auto& m : result.tuned_front) {
+    policies.push_back(trainer::fgprl::to_policy(m.tree, *spec));
+    compiled.push_back(policy::CompiledPolicy::compile(policies.back(), *spec));
+  }
+  std::vector<const policy::CompiledPolicy*> ptrs;
+  for (const auto& c : compiled) ptrs.push_back(&c);
+  std::vector<trainer::FitnessResult> real(ptrs.size());
+  if (!ptrs.empty()) real_engine->evaluate(ptrs, real);
+  const double real_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - real_start).count();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  nlohmann::json members = nlohmann::json::array();
+  nlohmann::json summary_members = nlohmann::json::array();
+  double best_model = -1e300;
+  double best_real = -1e300;
+  if (!o.policy_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.policy_dir, ec);
+    if (ec) throw UserError("--policy-dir: cannot create " + o.policy_dir + ": " + ec.message());
+  }
+  for (std::size_t i = 0; i < result.tuned_front.size(); ++i) {
+    const auto& m = result.tuned_front[i];
+    double untuned = m.fitness;
+    for (const auto& u : result.front) {
+      if (u.complexity == m.complexity) untuned = u.fitness;
+    }
+    policy::Policy& p = policies[i];
+    p.provenance_json = nlohmann::json{{"method", "fgprl"},   {"model", o.model},
+                                       {"data", o.data},      {"seed", o.seed},
+                                       {"population", o.population}, {"generations", result.generations},
+                                       {"complexity", m.complexity}, {"model_fitness", m.fitness},
+                                       {"real_fitness", real[i].fitness}}
+                            .dump();
+    std::string policy_file;
+    if (!o.policy_dir.empty()) {
+      policy_file = o.policy_dir + "/c" + std::to_string(m.complexity) + ".json";
+      try {
+        policy::write_policy_file(p, policy_file);
+      } catch (const std::exception& e) {
+        throw UserError(e.what());
+      }
+    }
+    nlohmann::json entry{{"complexity", m.complexity},
+                         {"model_fitness", m.fitness},
+                         {"untuned_model_fitness", untuned},
+                         {"real_fitness", real[i].fitness},
+                         {"real_success_rate", real[i].success_rate},
+                         {"policy", nlohmann::json::parse(policy::to_json(p))}};
+    if (!policy_file.empty()) entry["policy_file"] = policy_file;
+    members.push_back(entry);
+    summary_members.push_back({{"complexity", m.complexity}, {"model_fitness", m.fitness}, {"real_fitness", real[i].fitness}});
+    best_model = std::max(best_model, m.fitness);
+    best_real = std::max(best_real, real[i].fitness);
+  }
+  nlohmann::json untuned_front = nlohmann::json::array();
+  for (const auto& u : result.front) untuned_front.push_back({{"complexity", u.complexity}, {"model_fitness", u.fitness}});
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& s : result.curve) {
+    curve.push_back({{"generation", s.generation}, {"evaluations", s.evaluations}, {"best", s.best_fitness},
+                     {"front_size", s.front_size}, {"seconds", s.seconds}});
+  }
+  const std::uint64_t total_evals = result.evaluations + result.tune_evaluations;
+  const nlohmann::json front{{"format", "fuzzyrl.fgprl_front"},
+                             {"format_version", 1},
+                             {"plant", o.plant},
+                             {"model", o.model},
+                             {"data", o.data},
+                             {"seed", o.seed},
+                             {"population", o.population},
+                             {"generations", result.generations},
+                             {"n_states", resolved.n_states},
+                             {"evaluations", result.evaluations},
+                             {"tune_evaluations", result.tune_evaluations},
+                             {"members", members},
+                             {"untuned_front", untuned_front},
+                             {"curve", curve}};
+  {
+    std::ofstream out(o.out);
+    if (!out) throw UserError("--out: cannot write " + o.out);
+    out << front.dump(1) << "\n";
+    if (!out) throw UserError("--out: cannot write " + o.out);
+  }
+
+  const nlohmann::json j{{"front_size", result.tuned_front.size()},
+                         {"untuned_front_size", result.front.size()},
+                         {"evaluations", result.evaluations},
+                         {"tune_evaluations", result.tune_evaluations},
+                         {"total_evaluations", total_evals},
+                         {"generations", result.generations},
+                         {"corrected_dims", result.corrected_dims},
+                         {"wall_s", wall_s},
+                         {"generations_s", generations_s},
+                         {"tune_s", search_s - generations_s},
+                         {"real_s", real_s},
+                         {"evaluations_per_s", search_s > 0 ? static_cast<double>(total_evals) / search_s : 0.0},
+                         {"best_model_fitness", best_model},
+                         {"best_real_fitness", best_real},
+                         {"bounds", bounds_source},
+                         {"seed", o.seed},
+                         {"threads", resolved.threads},
+                         {"front", o.out},
+                         {"members", summary_members}};
+  if (o.json) {
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("FGPRL %s: front of %zu (tuned from %zu), %llu + %llu evaluations, %.1f s -> %s\n", o.plant.c_str(),
+                result.tuned_front.size(), result.front.size(), static_cast<unsigned long long>(result.evaluations),
+                static_cast<unsigned long long>(result.tune_evaluations), wall_s, o.out.c_str());
+    std::printf("%10s %14s %14s\n", "complexity", "model F~", "real F");
+    for (const auto& m : summary_members) {
+      std::printf("%10d %14.6g %14.6g\n", m["complexity"].get<int>(), m["model_fitness"].get<double>(),
+                  m["real_fitness"].get<double>());
+    }
+  }
+}
+
+const Registrar kRegistrar{"fgprl", [](CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "fgprl", "FGPRL: strongly typed GP of fuzzy policies on a world model; writes a Pareto front over complexity");
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--plant", o->plant, "cartpole or ib")->required();
+  cmd->add_option("--model", o->model, "World model file (fuzzyrl model train)")->required();
+  cmd->add_option("--data", o->data,
+                  "Data set CSV: float bounds from its observed ranges; IB start states (default: the model's)");
+  cmd->add_option("--out", o->out, "Front file to write (JSON, format fuzzyrl.fgprl_front)")->required();
+  cmd->add_option("--policy-dir", o->policy_dir, "Also write each front member as DIR/c<complexity>.json");
+  cmd->add_option("--population", o->population, "Individuals per generation (default 100; paper 1000)");
+  cmd->add_option("--generations", o->generations, "Generations, the random initial one included (default 20; paper 10000)");
+  cmd->add_option("--max-evaluations", o->max_evaluations,
+                  "Start no generation once the GP has used this many evaluations (0 = no limit)");
+  cmd->add_option("--seed", o->seed, "Master seed (default 1)");
+  cmd->add_option("--crossover", o->crossover, "Share of crossover children (default 0.45)");
+  cmd->add_option("--reproduction", o->reproduction, "Share of copies (default 0.05)");
+  cmd->add_option("--mutation", o->mutation, "Share of mutants (default 0.10)");
+  cmd->add_option("--random", o->random, "Share of new random trees (default 0.40)");
+  cmd->add_option("--tournament", o->tournament, "Tournament size (default 3)");
+  cmd->add_option("--max-rules", o->max_rules, "Rule slots per rule base (default 4)");
+  cmd->add_option("--max-dims", o->max_dims, "Dimension slots per rule (default 4)");
+  cmd->add_option("--max-nodes", o->max_nodes, "Nodes per tree (default: room for the rule and dimension limits)");
+  cmd->add_option("--local-fraction", o->local_fraction,
+                  "Gaussian-mutator local search: share of the best per complexity level (default 0.1; 0 = off)");
+  cmd->add_option("--local-copies", o->local_copies, "Mutated copies per selected individual (default 2)");
+  cmd->add_option("--tune-particles", o->tune_particles, "Final PSO tuning: particles per front member (default 20)");
+  cmd->add_option("--tune-iterations", o->tune_iterations,
+                  "Final PSO tuning: swarm evaluations per front member (default 10; 0 = no tuning)");
+  cmd->add_option("--tune-evaluations", o->tune_evaluations,
+                  "Final PSO tuning: evaluations per front member (sets the iterations; 0 = use --tune-iterations)");
+  cmd->add_option("--n-states", o->n_states, "Start states of the fitness, model and real (default 100)");
+  cmd->add_option("--threads", o->threads, "Fitness threads (0 = all cores)");
+  cmd->add_flag("--json", o->json, "Print one JSON summary object");
+  cmd->callback([o] { run(*o); });
+}};
+
+}  // namespace
+}  // namespace fuzzyrl::cli
