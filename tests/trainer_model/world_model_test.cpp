@@ -244,5 +244,30 @@ TEST(WorldModel, IbWindowPadsTheTrajectoryStart) {
   EXPECT_EQ(w[6 * 29], d.at(0, v));
 }
 
+// The default cart-pole model is one joint network (file key d_state); the paper's
+// four one-output networks are still trained on request and still load.
+TEST(WorldModel, CartpoleJointAndSeparateLayouts) {
+  const nlohmann::json joint = nlohmann::json::parse(world_model_to_json(cart_model()));
+  EXPECT_TRUE(joint["networks"].contains("d_state"));
+  EXPECT_FALSE(joint["networks"].contains("d_theta"));
+  ModelTrainConfig c = quick_config("cartpole");
+  c.cartpole_joint = false;
+  const auto separate = train_world_model(cart_data(), "cart_tiny.csv", c);
+  const std::string text = world_model_to_json(*separate);
+  const nlohmann::json j = nlohmann::json::parse(text);
+  for (const char* n : {"d_theta", "d_theta_dot", "d_rho", "d_rho_dot", "goal"}) EXPECT_TRUE(j["networks"].contains(n)) << n;
+  EXPECT_FALSE(j["networks"].contains("d_state"));
+  EXPECT_EQ(world_model_to_json(*parse_world_model(text, "m.json", "cartpole")), text);
+  // Both layouts learn the same dynamics: their one-step errors are of one size.
+  const double e_joint = evaluate_world_model(cart_model(), cart_data())["quantities"]["theta_dot"]["one_step_rmse"].get<double>();
+  const double e_sep = evaluate_world_model(*separate, cart_data())["quantities"]["theta_dot"]["one_step_rmse"].get<double>();
+  EXPECT_LT(e_joint, 3.0 * e_sep);
+  EXPECT_LT(e_sep, 3.0 * e_joint);
+  // A joint network of the wrong width is refused with its name.
+  nlohmann::json bad = joint;
+  bad["networks"]["d_state"] = network_to_json(make_network(6, {4}, 3, OutputKind::kLinear, 1));
+  EXPECT_NE(error_of([&] { parse_world_model(bad.dump(), "m.json"); }).find("d_state"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace fuzzyrl::trainer

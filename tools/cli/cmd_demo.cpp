@@ -66,7 +66,10 @@ struct DemoOptions {
 struct DemoPlan {
   int episode_steps = 300;
   double record_s = 120;
-  int rules = 4, particles = 40, rounds = 8, iterations = 12, states = 50, horizon = 300;
+  // 4 rules in mirrored pairs (the trainer's default): 19 parameters. The budgets
+  // follow the fitness engine's speed (docs/notes/trainer.md): about 1 ms of CPU per
+  // evaluation at 50 states x 300 steps.
+  int rules = 4, particles = 50, rounds = 8, iterations = 40, states = 50, horizon = 300;
   int model_epochs = 0, model_patience = 0;
   std::string topology = "ring";
   double search_s = 240;
@@ -79,10 +82,10 @@ DemoPlan plan_for(bool quick) {
   if (quick) {
     p.episode_steps = 200;
     p.record_s = 45;
-    p.rules = 2;
+    p.rules = 4;
     p.particles = 30;
     p.rounds = 4;
-    p.iterations = 8;
+    p.iterations = 30;
     p.states = 30;
     p.horizon = 200;
     p.model_epochs = 150;

@@ -1,8 +1,11 @@
 // `fuzzyrl model train|eval`: learn a world model from a data set, and measure it.
+#include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -20,6 +23,8 @@ struct TrainOptions {
   std::uint64_t seed = 1;
   int epochs = 0;
   int threads = 0;
+  std::string hidden;          // "32,32"; empty => the plant's default
+  std::string cartpole_nets = "joint";
   bool json = false;
 };
 
@@ -38,6 +43,24 @@ plants::Dataset load_data(const std::string& path) {
   }
 }
 
+// "32,32" -> {32, 32}: hidden layer widths, each in [1, 1024].
+std::vector<int> parse_hidden(const std::string& text) {
+  std::vector<int> widths;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', pos), text.size());
+    const std::string item = text.substr(pos, comma - pos);
+    int w = 0;
+    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), w);
+    if (item.empty() || ec != std::errc() || end != item.data() + item.size() || w < 1 || w > 1024) {
+      throw UserError("--hidden: '" + text + "' is not a comma-separated list of widths in [1, 1024]");
+    }
+    widths.push_back(w);
+    pos = comma + 1;
+  }
+  return widths;
+}
+
 void run_train(const TrainOptions& o) {
   if (o.plant != "cartpole" && o.plant != "ib") throw UserError("--plant: '" + o.plant + "' is neither cartpole nor ib");
   const plants::Dataset data = load_data(o.data);
@@ -45,6 +68,11 @@ void run_train(const TrainOptions& o) {
   config.seed = o.seed;
   config.threads = o.threads;
   if (o.epochs > 0) config.net.max_epochs = o.epochs;
+  if (!o.hidden.empty()) config.net.hidden = parse_hidden(o.hidden);
+  if (o.cartpole_nets != "joint" && o.cartpole_nets != "separate") {
+    throw UserError("--cartpole-networks: '" + o.cartpole_nets + "' is neither joint nor separate");
+  }
+  config.cartpole_joint = o.cartpole_nets == "joint";
   try {
     trainer::check_dataset(data, o.plant, o.data);
   } catch (const std::runtime_error& e) {
@@ -108,6 +136,9 @@ const Registrar kRegistrar{"model", [](CLI::App& app) {
   train->add_option("--seed", t->seed, "Seed of the split, initialisation and minibatches");
   train->add_option("--epochs", t->epochs, "Maximum epochs per network (default: the plant's budget)");
   train->add_option("--threads", t->threads, "Networks trained in parallel (0 = all cores)");
+  train->add_option("--hidden", t->hidden, "Hidden layer widths, e.g. 32,32 (default: the plant's, cart-pole 32,32, IB 64,64)");
+  train->add_option("--cartpole-networks", t->cartpole_nets,
+                    "Cart-pole state-change networks: joint (default, one network with 4 outputs) or separate (the paper's 4)");
   train->add_flag("--json", t->json, "Print one JSON object (the training record)");
   train->callback([t] { run_train(*t); });
 

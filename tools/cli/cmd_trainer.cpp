@@ -39,6 +39,8 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
   cmd->add_option("--margin", c.margin, "publish when model fitness beats the active policy's by more than this")->capture_default_str();
   cmd->add_option("--seed", c.seed, "master seed")->capture_default_str();
   cmd->add_option("--rules", c.rules, "FPSRL rules")->capture_default_str();
+  cmd->add_flag("--mirror,!--no-mirror", c.mirror,
+                "rules in mirrored pairs (the cart-pole's odd symmetry; default on, needs an even --rules)");
   cmd->add_option("--particles", c.particles, "PSO particles")->capture_default_str();
   cmd->add_option("--rounds", c.rounds, "search rounds (a publish check after each)")->capture_default_str();
   cmd->add_option("--iterations", c.iterations, "PSO iterations per round")->capture_default_str();

@@ -31,10 +31,17 @@ std::shared_ptr<const WorldModel> bench_model(const std::string& plant) {
   const ModelTrainConfig config = default_train_config(plant);
   nlohmann::json nets;
   if (plant == "cartpole") {
-    for (const char* n : {"d_theta", "d_theta_dot", "d_rho", "d_rho_dot"}) {
-      Network net = make_network(6, config.net.hidden, 1, OutputKind::kLinear, 7);
-      net.out_scale(0) = 0.05F;
-      nets[n] = network_to_json(net);
+    // The default layout (one joint network unless configured otherwise).
+    if (config.cartpole_joint) {
+      Network net = make_network(6, config.net.hidden, 4, OutputKind::kLinear, 7);
+      net.out_scale.setConstant(0.05F);
+      nets["d_state"] = network_to_json(net);
+    } else {
+      for (const char* n : {"d_theta", "d_theta_dot", "d_rho", "d_rho_dot"}) {
+        Network net = make_network(6, config.net.hidden, 1, OutputKind::kLinear, 7);
+        net.out_scale(0) = 0.05F;
+        nets[n] = network_to_json(net);
+      }
     }
     nets["goal"] = network_to_json(make_network(6, config.net.hidden, 1, OutputKind::kLogistic, 8));
   } else {

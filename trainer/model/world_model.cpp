@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "plants/ib/ib_steering.hpp"
+#include "trainer/model/ib_model.hpp"
 
 namespace fuzzyrl::trainer {
 namespace {
@@ -21,7 +21,6 @@ constexpr double kPi = std::numbers::pi;
 constexpr int kIbHistory = 30;
 constexpr int kIbObs = 6;  // v, g, h, p, c, f
 constexpr int kIbWindow = kIbHistory * kIbObs;
-constexpr int kIbNetInputs = kIbWindow + 3 + 3;  // window, action, new steerings
 constexpr int kCartInputs = 6;                    // sin, cos, theta_dot, rho, rho_dot, force
 constexpr double kMaxForce = 30.0;
 constexpr double kGoal = 0.5;
@@ -76,12 +75,14 @@ std::vector<int> held_out_trajectories(std::size_t count, double fraction, std::
 // ---------------------------------------------------------------------------
 class CartpoleWorkspace final : public ModelWorkspace {
  public:
-  CartpoleWorkspace(int width, int capacity) : in(kCartInputs, capacity), mlp(width, capacity) {
-    for (MatrixF& o : out) o.resize(1, capacity);
+  CartpoleWorkspace(const std::vector<int>& delta_rows, int width, int capacity)
+      : in(kCartInputs, capacity), goal(1, capacity), mlp(width, capacity) {
+    for (int rows : delta_rows) deltas.emplace_back(rows, capacity);
   }
   int capacity() const override { return static_cast<int>(in.cols()); }
   MatrixF in;
-  std::array<MatrixF, 5> out;  // the four changes, then the goal probability
+  std::vector<MatrixF> deltas;  // per delta network: its outputs x capacity
+  MatrixF goal;                 // the goal probability
   MlpWorkspace mlp;
 };
 
@@ -92,18 +93,29 @@ struct CartSupport {
   std::array<double, 4> hi{};
 };
 
+// The state-change networks come in one of two layouts: four networks of one output
+// each (the paper's, file keys d_theta .. d_rho_dot), or one "joint" network with the
+// four changes as its outputs (file key d_state). The joint one shares its hidden
+// layers between the four variables, so a step costs about a quarter of the
+// arithmetic at the same width; it is the default (docs/notes/trainer.md).
 class CartpoleModel final : public WorldModel {
  public:
   using Support = CartSupport;
 
-  CartpoleModel(std::array<Network, 4> deltas, Network goal, CartpoleReward reward = CartpoleReward::kExact,
+  CartpoleModel(std::vector<Network> deltas, Network goal, CartpoleReward reward = CartpoleReward::kExact,
                 Support support = {})
       : nets_(std::move(deltas)), goal_(std::move(goal)), reward_(reward), support_(support) {
-    for (std::size_t i = 0; i < 4; ++i) check_shape(nets_[i], OutputKind::kLinear, kCartState[i]);
-    check_shape(goal_, OutputKind::kLogistic, "goal");
-    for (std::size_t i = 0; i < 4; ++i) {
-      fused_[i] = FusedNetwork(nets_[i]);
-      width_ = std::max(width_, fused_[i].max_width());
+    if (nets_.size() == 1) {
+      check_shape(nets_[0], OutputKind::kLinear, "d_state", 4);
+    } else if (nets_.size() == 4) {
+      for (std::size_t i = 0; i < 4; ++i) check_shape(nets_[i], OutputKind::kLinear, std::string("d_") + kCartState[i], 1);
+    } else {
+      throw std::runtime_error("cart-pole model needs 1 joint or 4 state-change networks, got " + std::to_string(nets_.size()));
+    }
+    check_shape(goal_, OutputKind::kLogistic, "goal", 1);
+    for (const Network& net : nets_) {
+      fused_.emplace_back(net);
+      width_ = std::max(width_, fused_.back().max_width());
     }
     fused_goal_ = FusedNetwork(goal_);
     width_ = std::max(width_, fused_goal_.max_width());
@@ -113,9 +125,12 @@ class CartpoleModel final : public WorldModel {
   std::size_t state_size() const override { return 4; }
   std::size_t action_size() const override { return 1; }
   std::vector<std::string> predicted() const override { return {"theta", "theta_dot", "rho", "rho_dot", "goal"}; }
+  bool joint() const { return nets_.size() == 1; }
 
   std::unique_ptr<ModelWorkspace> make_workspace(int capacity) const override {
-    return std::make_unique<CartpoleWorkspace>(width_, capacity);
+    std::vector<int> rows;
+    for (const FusedNetwork& net : fused_) rows.push_back(net.outputs());
+    return std::make_unique<CartpoleWorkspace>(rows, width_, capacity);
   }
 
   void step(ModelWorkspace& base, int n, const double* states, const double* actions, double* next,
@@ -131,20 +146,28 @@ class CartpoleModel final : public WorldModel {
       ws.in(5, i) = static_cast<float>(std::clamp(actions[i], -kMaxForce, kMaxForce));
     }
     const auto in = ws.in.leftCols(n);
-    for (std::size_t k = 0; k < 4; ++k) fused_[k].forward(in, ws.mlp, ws.out[k].leftCols(n));
-    fused_goal_.forward(in, ws.mlp, ws.out[4].leftCols(n));
+    for (std::size_t k = 0; k < fused_.size(); ++k) fused_[k].forward(in, ws.mlp, ws.deltas[k].leftCols(n));
+    // The exact reward needs no goal network: skip its product.
+    const bool need_goal = reward_ != CartpoleReward::kExact;
+    if (need_goal) fused_goal_.forward(in, ws.mlp, ws.goal.leftCols(n));
     for (int i = 0; i < n; ++i) {
       const double* s = states + 4 * i;
       double* o = next + 4 * i;
-      o[0] = wrap(s[0] + static_cast<double>(ws.out[0](0, i)));
-      o[1] = s[1] + static_cast<double>(ws.out[1](0, i));
-      o[2] = s[2] + static_cast<double>(ws.out[2](0, i));
-      o[3] = s[3] + static_cast<double>(ws.out[3](0, i));
+      std::array<double, 4> d{};
+      if (joint()) {
+        for (std::size_t k = 0; k < 4; ++k) d[k] = static_cast<double>(ws.deltas[0](static_cast<Eigen::Index>(k), i));
+      } else {
+        for (std::size_t k = 0; k < 4; ++k) d[k] = static_cast<double>(ws.deltas[k](0, i));
+      }
+      o[0] = wrap(s[0] + d[0]);
+      o[1] = s[1] + d[1];
+      o[2] = s[2] + d[2];
+      o[3] = s[3] + d[3];
       if (support_.clip) {
         // theta wraps (the data covers the whole circle); the others stay in support.
         for (std::size_t k = 1; k < 4; ++k) o[k] = std::clamp(o[k], support_.lo[k], support_.hi[k]);
       }
-      const double p_goal = static_cast<double>(ws.out[4](0, i));
+      const double p_goal = need_goal ? static_cast<double>(ws.goal(0, i)) : 0.0;
       const bool inside = in_goal(o);
       switch (reward_) {
         case CartpoleReward::kExact: rewards[i] = inside ? 0.0 : -1.0; break;
@@ -159,14 +182,18 @@ class CartpoleModel final : public WorldModel {
   }
 
   double flops_per_step() const override {
-    double f = fused_goal_.flops_per_sample();
+    double f = reward_ != CartpoleReward::kExact ? fused_goal_.flops_per_sample() : 0.0;
     for (const FusedNetwork& net : fused_) f += net.flops_per_sample();
     return f;
   }
 
   nlohmann::json networks_json() const override {
     nlohmann::json j;
-    for (std::size_t i = 0; i < 4; ++i) j[std::string("d_") + kCartState[i]] = network_to_json(nets_[i]);
+    if (joint()) {
+      j["d_state"] = network_to_json(nets_[0]);
+    } else {
+      for (std::size_t i = 0; i < 4; ++i) j[std::string("d_") + kCartState[i]] = network_to_json(nets_[i]);
+    }
     j["goal"] = network_to_json(goal_);
     return j;
   }
@@ -183,18 +210,19 @@ class CartpoleModel final : public WorldModel {
     return m;
   }
 
-  static void check_shape(const Network& net, OutputKind kind, const std::string& name) {
-    if (net.inputs() != kCartInputs || net.outputs() != 1 || net.output != kind) {
-      throw std::runtime_error("network '" + name + "' must map " + std::to_string(kCartInputs) + " inputs to 1 " +
-                               (kind == OutputKind::kLinear ? "linear" : "logistic") + " output");
+  static void check_shape(const Network& net, OutputKind kind, const std::string& name, int outputs) {
+    if (net.inputs() != kCartInputs || net.outputs() != outputs || net.output != kind) {
+      throw std::runtime_error("network '" + name + "' must map " + std::to_string(kCartInputs) + " inputs to " +
+                               std::to_string(outputs) + " " + (kind == OutputKind::kLinear ? "linear" : "logistic") +
+                               (outputs == 1 ? " output" : " outputs"));
     }
   }
 
  private:
   std::string plant_ = "cartpole";
-  std::array<Network, 4> nets_;
+  std::vector<Network> nets_;
   Network goal_;
-  std::array<FusedNetwork, 4> fused_;
+  std::vector<FusedNetwork> fused_;
   FusedNetwork fused_goal_;
   CartpoleReward reward_;
   Support support_;
@@ -222,98 +250,7 @@ CartpoleModel::Support cart_support(const plants::Dataset& d, const std::vector<
   return sp;
 }
 
-// ---------------------------------------------------------------------------
-// Industrial Benchmark
-// ---------------------------------------------------------------------------
-class IbWorkspace final : public ModelWorkspace {
- public:
-  IbWorkspace(int width, int capacity) : in(kIbNetInputs, capacity), c(1, capacity), f(1, capacity), mlp(width, capacity) {}
-  int capacity() const override { return static_cast<int>(in.cols()); }
-  MatrixF in;
-  MatrixF c;
-  MatrixF f;
-  MlpWorkspace mlp;
-};
-
-// Network inputs of one state: the window, the clipped action, the new steerings.
-template <typename Col>
-void ib_inputs(const double* window, const double* action, Col&& in) {
-  for (int j = 0; j < kIbWindow; ++j) in(j) = static_cast<float>(window[j]);
-  const double a0 = std::clamp(action[0], -1.0, 1.0);
-  const double a1 = std::clamp(action[1], -1.0, 1.0);
-  const double a2 = std::clamp(action[2], -1.0, 1.0);
-  in(kIbWindow + 0) = static_cast<float>(a0);
-  in(kIbWindow + 1) = static_cast<float>(a1);
-  in(kIbWindow + 2) = static_cast<float>(a2);
-  in(kIbWindow + 3) = static_cast<float>(plants::ib_next_velocity(window[0], a0));
-  in(kIbWindow + 4) = static_cast<float>(plants::ib_next_gain(window[1], a1));
-  in(kIbWindow + 5) = static_cast<float>(plants::ib_next_shift(window[2], a2));
-}
-
-class IbModel final : public WorldModel {
- public:
-  IbModel(Network c, Network f) : c_(std::move(c)), f_(std::move(f)) {
-    check_shape(c_, "c");
-    check_shape(f_, "f");
-    fused_c_ = FusedNetwork(c_);
-    fused_f_ = FusedNetwork(f_);
-    width_ = std::max(fused_c_.max_width(), fused_f_.max_width());
-  }
-
-  const std::string& plant() const override { return plant_; }
-  std::size_t state_size() const override { return kIbWindow; }
-  std::size_t action_size() const override { return 3; }
-  std::vector<std::string> predicted() const override { return {"c", "f", "reward"}; }
-
-  std::unique_ptr<ModelWorkspace> make_workspace(int capacity) const override {
-    return std::make_unique<IbWorkspace>(width_, capacity);
-  }
-
-  void step(ModelWorkspace& base, int n, const double* states, const double* actions, double* next,
-            double* rewards) const override {
-    auto& ws = static_cast<IbWorkspace&>(base);
-    for (int i = 0; i < n; ++i) ib_inputs(states + kIbWindow * i, actions + 3 * i, ws.in.col(i));
-    const auto in = ws.in.leftCols(n);
-    fused_c_.forward(in, ws.mlp, ws.c.leftCols(n));
-    fused_f_.forward(in, ws.mlp, ws.f.leftCols(n));
-    for (int i = 0; i < n; ++i) {
-      const double* s = states + kIbWindow * i;
-      double* o = next + kIbWindow * i;
-      // Consumption and fatigue are non-negative in the benchmark; a network may
-      // undershoot slightly near zero.
-      const double c = std::max(0.0, static_cast<double>(ws.c(0, i)));
-      const double f = std::max(0.0, static_cast<double>(ws.f(0, i)));
-      o[0] = plants::ib_next_velocity(s[0], actions[3 * i]);
-      o[1] = plants::ib_next_gain(s[1], actions[3 * i + 1]);
-      o[2] = plants::ib_next_shift(s[2], actions[3 * i + 2]);
-      o[3] = s[3];
-      o[4] = c;
-      o[5] = f;
-      std::copy(s, s + (kIbWindow - kIbObs), o + kIbObs);
-      rewards[i] = -c - 3.0 * f;
-    }
-  }
-
-  bool in_goal(const double* /*state*/) const override { return false; }
-  double flops_per_step() const override { return fused_c_.flops_per_sample() + fused_f_.flops_per_sample(); }
-
-  nlohmann::json networks_json() const override { return {{"c", network_to_json(c_)}, {"f", network_to_json(f_)}}; }
-
-  static void check_shape(const Network& net, const std::string& name) {
-    if (net.inputs() != kIbNetInputs || net.outputs() != 1 || net.output != OutputKind::kLinear) {
-      throw std::runtime_error("network '" + name + "' must map " + std::to_string(kIbNetInputs) +
-                               " inputs to 1 linear output");
-    }
-  }
-
- private:
-  std::string plant_ = "ib";
-  Network c_;
-  Network f_;
-  FusedNetwork fused_c_;
-  FusedNetwork fused_f_;
-  int width_ = 1;
-};
+// IB: the model (IbWorldModel), its inputs and training live in ib_model.cpp.
 
 // ---------------------------------------------------------------------------
 // Training data
@@ -375,26 +312,6 @@ MatrixF cart_targets(const plants::Dataset& d, const std::vector<std::size_t>& r
     }
     y(0, static_cast<Eigen::Index>(i)) = static_cast<float>(v);
   }
-  return y;
-}
-
-MatrixF ib_inputs_of(const plants::Dataset& d, const std::vector<std::size_t>& rows, const std::vector<std::size_t>& traj_begin) {
-  const std::array<int, 3> act{col(d, kIbActions[0]), col(d, kIbActions[1]), col(d, kIbActions[2])};
-  MatrixF x(kIbNetInputs, static_cast<Eigen::Index>(rows.size()));
-  std::array<double, kIbWindow> window{};
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const std::size_t r = rows[i];
-    ib_window(d, r, traj_begin[r], window.data());
-    const std::array<double, 3> a{d.at(r, act[0]), d.at(r, act[1]), d.at(r, act[2])};
-    ib_inputs(window.data(), a.data(), x.col(static_cast<Eigen::Index>(i)));
-  }
-  return x;
-}
-
-MatrixF column_targets(const plants::Dataset& d, const std::vector<std::size_t>& rows, const std::string& name) {
-  const int c = col(d, name);
-  MatrixF y(1, static_cast<Eigen::Index>(rows.size()));
-  for (std::size_t i = 0; i < rows.size(); ++i) y(0, static_cast<Eigen::Index>(i)) = static_cast<float>(d.at(rows[i], c));
   return y;
 }
 
@@ -573,26 +490,36 @@ std::unique_ptr<WorldModel> train_world_model(const plants::Dataset& data, const
     jobs.push_back(std::move(job));
   };
   std::unique_ptr<WorldModel> model;
+  nlohmann::json ib_networks;  // IB: the training record of its networks
   if (plant == "cartpole") {
     const MatrixF xt = cart_inputs(data, split.train_rows);
     const MatrixF xv = cart_inputs(data, split.val_rows);
-    for (int k = 0; k < 5; ++k) {
-      add_job(k < 4 ? std::string("d_") + kCartState[static_cast<std::size_t>(k)] : "goal", xt, cart_targets(data, split.train_rows, k),
-              xv, cart_targets(data, split.val_rows, k), k < 4 ? OutputKind::kLinear : OutputKind::kLogistic);
+    if (config.cartpole_joint) {
+      // One network, the four changes as its rows (each normalised on its own).
+      auto joint_targets = [&](const std::vector<std::size_t>& rows) {
+        MatrixF y(4, static_cast<Eigen::Index>(rows.size()));
+        for (int k = 0; k < 4; ++k) y.row(k) = cart_targets(data, rows, k);
+        return y;
+      };
+      add_job("d_state", xt, joint_targets(split.train_rows), xv, joint_targets(split.val_rows), OutputKind::kLinear);
+    } else {
+      for (int k = 0; k < 4; ++k) {
+        add_job(std::string("d_") + kCartState[static_cast<std::size_t>(k)], xt, cart_targets(data, split.train_rows, k), xv,
+                cart_targets(data, split.val_rows, k), OutputKind::kLinear);
+      }
     }
+    add_job("goal", xt, cart_targets(data, split.train_rows, 4), xv, cart_targets(data, split.val_rows, 4), OutputKind::kLogistic);
     run_jobs(jobs, threads, progress);
-    model = std::make_unique<CartpoleModel>(
-        std::array<Network, 4>{jobs[0].result, jobs[1].result, jobs[2].result, jobs[3].result}, jobs[4].result,
-        config.cartpole_reward, cart_support(data, split.train_rows, config.support_margin));
+    std::vector<Network> deltas;
+    for (std::size_t k = 0; k + 1 < jobs.size(); ++k) deltas.push_back(jobs[k].result);
+    model = std::make_unique<CartpoleModel>(std::move(deltas), jobs.back().result, config.cartpole_reward,
+                                            cart_support(data, split.train_rows, config.support_margin));
   } else {
-    const MatrixF xt = ib_inputs_of(data, split.train_rows, split.row_traj_begin);
-    const MatrixF xv = ib_inputs_of(data, split.val_rows, split.row_traj_begin);
-    add_job("c", xt, column_targets(data, split.train_rows, "next_c"), xv, column_targets(data, split.val_rows, "next_c"), OutputKind::kLinear);
-    add_job("f", xt, column_targets(data, split.train_rows, "next_f"), xv, column_targets(data, split.val_rows, "next_f"), OutputKind::kLinear);
-    run_jobs(jobs, threads, progress);
-    model = std::make_unique<IbModel>(jobs[0].result, jobs[1].result);
+    IbTrained ib = train_ib_model(data, split.train_rows, split.val_rows, split.row_traj_begin, config, progress);
+    model = std::move(ib.model);
+    ib_networks = std::move(ib.networks);
   }
-  nlohmann::json nets = nlohmann::json::object();
+  nlohmann::json nets = ib_networks.is_object() ? ib_networks : nlohmann::json::object();
   for (const Job& job : jobs) nets[job.name] = report_json(job);
   model->training = {{"data", where},
                      {"data_rows", data.rows},
@@ -690,11 +617,16 @@ std::unique_ptr<WorldModel> parse_world_model(const std::string& text, const std
           support.clip = true;
         }
       }
-      model = std::make_unique<CartpoleModel>(
-          std::array<Network, 4>{net("d_theta"), net("d_theta_dot"), net("d_rho"), net("d_rho_dot")}, net("goal"),
-          reward, support);
+      // d_state (one joint network) or the paper's four networks.
+      std::vector<Network> deltas;
+      if (nets.contains("d_state")) {
+        deltas.push_back(net("d_state"));
+      } else {
+        for (const char* name : {"d_theta", "d_theta_dot", "d_rho", "d_rho_dot"}) deltas.push_back(net(name));
+      }
+      model = std::make_unique<CartpoleModel>(std::move(deltas), net("goal"), reward, support);
     } else if (plant == "ib") {
-      model = std::make_unique<IbModel>(net("c"), net("f"));
+      model = parse_ib_model(j, where);
     } else {
       throw std::runtime_error("plant: unknown plant '" + plant + "' (known: cartpole, ib)");
     }

@@ -3,7 +3,8 @@
 // and the model file.
 //
 // Cart-pole (paper 3.1, after Hein et al. 2017): four networks, one per state
-// variable, each predicting that variable's change over one control period from
+// variable (or, the default, one joint network with four outputs: the same inputs
+// and targets at a quarter of the rollout arithmetic), each predicting that variable's change over one control period from
 // (sin theta, cos theta, theta_dot, rho, rho_dot, force) (sin/cos handle the angle's
 // wrap; the predicted theta is wrapped to [-pi, pi]), plus one logistic network for
 // the probability of being in the goal region after the step. The model's reward
@@ -21,8 +22,9 @@
 // IB (paper 3.2): the model state is the policy's 180-value window (index 6k + j,
 // j in v, g, h, p, c, f, lag k = 0..29). v, g, h follow the benchmark's exact rules
 // (plants/ib/ib_steering.hpp), p is held, and two networks predict c and f of the
-// next step from the window, the action and the three new steerings (186 inputs).
-// Reward -c - 3f. A window network, not a recurrent one: see docs/notes/trainer.md.
+// next step from exact functions of the window and the action (trainer/model/ib_model.hpp:
+// layouts "features", the default, and the older "window" of 186 inputs).
+// Reward -c - 3f. A window network, not a recurrent one: see docs/notes/ib_model.md.
 //
 // Model file: JSON {"format": "fuzzyrl.world_model", "format_version": 1, "plant",
 // "networks": {...}, "training": {...}, optional "options": {...}}; read back
@@ -132,6 +134,16 @@ struct ModelTrainConfig {
   // variable's data range added on both sides; < 0 => no clipping).
   CartpoleReward cartpole_reward = CartpoleReward::kExact;
   double support_margin = 0.1;
+  // Cart-pole: one joint network for the four state changes (file key d_state)
+  // instead of the paper's four one-output networks (d_theta .. d_rho_dot).
+  bool cartpole_joint = true;
+  // IB (trainer/model/ib_model.hpp): the network inputs ("features" or the legacy
+  // "window"), the number of c/f feedback lags of "features", and the rounds of
+  // rollout augmentation (f refitted with rows whose window holds the model's own
+  // c and f). Defaults chosen in docs/notes/ib_model.md.
+  std::string ib_inputs = "features";
+  int ib_lags = 10;
+  int ib_rollout_rounds = 0;
 };
 
 // The defaults `fuzzyrl model train` uses (cart-pole ~1 min, IB a few minutes on 2 cores).

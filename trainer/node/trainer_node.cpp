@@ -454,9 +454,13 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   }
   summary["active_model_fitness_at_start"] = std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr);
 
-  const FlatEncoding encoding(spec, cartpole_layout(static_cast<std::size_t>(cfg.rules)), observed_input_ranges(data, spec));
+  // Mirrored pairs halve the search space (the cart-pole's odd symmetry); an odd
+  // rule count cannot be mirrored and runs the paper's plain layout.
+  const bool mirrored = cfg.mirror && cfg.rules % 2 == 0;
+  const FlatEncoding encoding(spec, cartpole_layout(static_cast<std::size_t>(cfg.rules), mirrored),
+                              observed_input_ranges(data, spec));
   run.event("phase", {{"phase", "search"}, {"dimension", encoding.dimension()}, {"complexity", encoding.complexity()}});
-  run.say("trainer: FPSRL, " + std::to_string(cfg.rules) + " rules (complexity " + std::to_string(encoding.complexity()) +
+  run.say("trainer: FPSRL, " + std::to_string(cfg.rules) + (mirrored ? " mirrored" : "") + " rules (complexity " + std::to_string(encoding.complexity()) +
           ", " + std::to_string(encoding.dimension()) + " parameters), " + std::to_string(cfg.particles) +
           " particles, " + std::to_string(cfg.rounds) + " rounds of " + std::to_string(cfg.iterations) +
           " iterations; F~ over " + std::to_string(resolved.n_states) + " start states, horizon " +
@@ -506,7 +510,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
                           {"data_fingerprint", std::to_string(dataset_fingerprint(data))}, {"model", model_path},
                           {"fitness", {{"n_states", resolved.n_states}, {"horizon", resolved.horizon}, {"gamma", resolved.gamma},
                                        {"seed", cfg.seed}, {"states", "train"}}},
-                          {"rules", cfg.rules}, {"particles", cfg.particles}, {"complexity", encoding.complexity()},
+                          {"rules", cfg.rules}, {"mirrored", mirrored}, {"particles", cfg.particles}, {"complexity", encoding.complexity()},
                           {"previous_version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)},
                           {"previous_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}};
       const std::string outcome = publish(*best, prov);

@@ -48,6 +48,7 @@ struct TrainerNodeConfig {
   int model_patience = 0;        // 0 = default
   // FPSRL.
   int rules = 4;                 // rules of the cart-pole layout
+  bool mirror = true;            // rules in mirrored pairs (FlatEncoding; needs an even rule count)
   int particles = 40;
   int rounds = 6;                // publish checks, one after each round
   int iterations = 15;           // PSO iterations per round

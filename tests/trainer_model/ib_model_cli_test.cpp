@@ -1,0 +1,104 @@
+// `fuzzyrl model train`, `fuzzyrl model eval --json` and `fuzzyrl evaluate --json`
+// on a tiny IB data set, run as real processes.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+class IbModelCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fuzzyrl_ib_model_cli_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result run(const std::string& args) const {
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(FUZZYRL_CLI) + " " + args + " 2>" + err.string();
+    Result r;
+    FILE* pipe = ::popen(cmd.c_str(), "r");
+    if (pipe == nullptr) return r;
+    char buf[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+    const int status = ::pclose(pipe);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream in(err);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    r.err = ss.str();
+    return r;
+  }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+};
+
+TEST_F(IbModelCli, TrainEvalAndEvaluateOnTinyData) {
+  const std::string csv = path("ib.csv"), model = path("ib_model.json"), policy = path("policy.json");
+  Result r = run("dataset --plant ib --out " + csv + " --seed 4 --trajectories 3 --steps 160 --per-setpoint 1 --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run("model train --plant ib --data " + csv + " --out " + model + " --seed 2 --epochs 3 --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(model));
+
+  r = run("model eval --model " + model + " --data " + csv + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json eval = nlohmann::json::parse(r.out);
+  EXPECT_EQ(eval["plant"], "ib");
+  EXPECT_EQ(eval["open_loop_k"].get<int>(), 100);
+  for (const char* q : {"c", "f", "reward"}) {
+    ASSERT_TRUE(eval["quantities"].contains(q)) << q;
+    for (const char* k : {"one_step_rmse", "open_loop_rmse", "open_loop_rmse_at_k"}) {
+      EXPECT_TRUE(eval["quantities"][q][k].is_number()) << q << " " << k;
+    }
+  }
+
+  r = run("policy random --plant ib --seed 3 --out " + policy);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const std::string& mode : {"--model " + model, std::string("--real")}) {
+    r = run("evaluate --plant ib --policy " + policy + " " + mode + " --data " + csv +
+            " --states test --n-states 5 --horizon 20 --threads 1 --json");
+    ASSERT_EQ(r.exit_code, 0) << mode << ": " << r.err;
+    const nlohmann::json e = nlohmann::json::parse(r.out);
+    for (const char* k : {"fitness", "penalty", "success_rate", "states"}) EXPECT_TRUE(e.contains(k)) << mode << " " << k;
+    EXPECT_EQ(e["states"].get<int>(), 5);
+    EXPECT_DOUBLE_EQ(e["penalty"].get<double>(), -e["fitness"].get<double>());
+    EXPECT_LT(e["fitness"].get<double>(), 0.0);  // IB rewards are -c - 3f < 0
+  }
+
+  // Bad input is refused with a message naming the problem.
+  {
+    std::ofstream cut(path("cut.json"));
+    std::ifstream in(model);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    cut << text.substr(0, text.size() / 2);
+  }
+  r = run("model eval --model " + path("cut.json") + " --data " + csv + " --json");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
+  r = run("evaluate --plant cartpole --policy " + policy + " --model " + model + " --json");
+  EXPECT_NE(r.exit_code, 0);
+}
+
+}  // namespace
