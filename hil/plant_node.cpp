@@ -64,6 +64,7 @@ class PlantNode {
                                         : std::chrono::steady_clock::time_point::max();
     std::optional<msg::PlantCommand> command;
     for (std::uint64_t e = 0; e < cfg_.episodes; ++e) {
+      if (cfg_.episodes_on_command && !command && !wait_command(e, command)) break;
       begin_episode(e, command);
       command.reset();
       const Wake end = cfg_.mode == Mode::kLockstep ? run_lockstep_episode(command) : run_realtime_episode(command);
@@ -82,6 +83,7 @@ class PlantNode {
     if (!(cfg_.discovery_timeout_s > 0)) throw std::invalid_argument("discovery_timeout must be > 0 s");
     if (!(cfg_.action_timeout_s > 0)) throw std::invalid_argument("action_timeout must be > 0 s");
     if (!(cfg_.resend_s > 0)) throw std::invalid_argument("resend must be > 0 s");
+    if (!(cfg_.command_timeout_s > 0)) throw std::invalid_argument("command_timeout must be > 0 s");
   }
 
   void setup_dds() {
@@ -152,6 +154,62 @@ class PlantNode {
     return ok;
   }
 
+  // The next queued command (mutex_ held). A command repeated with the command_seq of
+  // the last one taken is dropped: the runner repeats a reset until it sees the episode
+  // start, since a reliable volatile sample written just as discovery completes can be
+  // missed by a reader that has not matched its writer yet.
+  std::optional<msg::PlantCommand> next_command() {
+    while (!commands_.empty()) {
+      msg::PlantCommand c = commands_.front();
+      commands_.pop_front();
+      if (c.command_seq() != 0 && c.command_seq() == last_command_seq_) {
+        ++sum_.commands_repeated;
+        continue;
+      }
+      last_command_seq_ = c.command_seq();
+      ++sum_.commands;
+      return c;
+    }
+    return std::nullopt;
+  }
+
+  // Episodes on command: waits for the reset that starts episode `e`. Until it comes,
+  // the last observation goes out again every resend_s (see PlantNodeConfig).
+  bool wait_command(std::uint64_t e, std::optional<msg::PlantCommand>& command) {
+    const std::int64_t start = monotonic_ns();
+    const std::int64_t give_up = start + static_cast<std::int64_t>(cfg_.command_timeout_s * 1e9);
+    std::int64_t resend_at = start + static_cast<std::int64_t>(cfg_.resend_s * 1e9);
+    for (;;) {
+      if (g_stop) {
+        sum_.stop_reason = "stopped";
+        return false;
+      }
+      injector_.release_due(monotonic_ns(), release_fn());
+      {
+        std::lock_guard lock(mutex_);
+        if (auto c = next_command()) {
+          command = *c;
+          return true;
+        }
+      }
+      // Answers to the resent observation are not awaited: drop them (counted).
+      drain_actions([&](const msg::Action&) { ++sum_.actions_ignored; });
+      const std::int64_t now = monotonic_ns();
+      if (now >= give_up) {
+        sum_.stop_reason = "no_command";
+        sum_.message = "no reset command for episode " + std::to_string(e) + " on '" +
+                       dds::plant_command_topic(cfg_.plant.name) + "' within " + seconds(cfg_.command_timeout_s);
+        return false;
+      }
+      if (e > 0 && now >= resend_at && !injector_.pending()) {
+        ++sum_.resends;
+        submit_current();
+        resend_at = now + static_cast<std::int64_t>(cfg_.resend_s * 1e9);
+      }
+      sleep_until(std::min({resend_at, give_up, injector_.next_release_ns()}));
+    }
+  }
+
   void begin_episode(std::uint64_t e, const std::optional<msg::PlantCommand>& command) {
     episode_ = EpisodeResult{};
     episode_.episode = e;
@@ -166,7 +224,8 @@ class PlantNode {
       start_episode(*plant_, *state_, cfg_.start_states, cfg_.seed, e);
     }
     plant_->observe(*state_, obs_);
-    record_simple("reset", 0.0, {}, "");
+    // The recording shows which reset started the episode: "command:<command_seq>".
+    record_simple("reset", 0.0, {}, command ? "command:" + std::to_string(command->command_seq()) : "");
     publish(0.0);
   }
 
@@ -260,10 +319,8 @@ class PlantNode {
     }
     injector_.release_due(monotonic_ns(), release_fn());
     std::lock_guard lock(mutex_);
-    if (!commands_.empty()) {
-      command = commands_.front();
-      commands_.pop_front();
-      ++sum_.commands;
+    if (auto c = next_command()) {
+      command = *c;
       return Wake::kReset;
     }
     return std::nullopt;
@@ -448,6 +505,7 @@ class PlantNode {
   bool fresh_ = false;
   std::uint64_t last_version_ = 0;
   bool last_hold_ = false;
+  std::uint64_t last_command_seq_ = 0;
   std::chrono::steady_clock::time_point run_deadline_;
 };
 
@@ -502,6 +560,7 @@ nlohmann::json PlantNodeSummary::to_json() const {
       {"actions_ignored", actions_ignored},
       {"hold_actions", hold_actions},
       {"commands", commands},
+      {"commands_repeated", commands_repeated},
       {"recorded_rows", recorded_rows},
       {"faults",
        {{"submitted", faults.submitted}, {"released", faults.released}, {"dropped", faults.dropped},

@@ -58,6 +58,12 @@ struct PlantNodeConfig {
   // active policy version (or newer), so every action of the run comes from it.
   std::uint64_t require_policy_version = 0;
   double policy_timeout_s = 10.0;
+  // true: every episode starts on a PlantCommand "reset" (its state and seed) instead
+  // of by itself; the node waits up to `command_timeout_s` for each ("no_command").
+  // Between episodes the last observation is sent again every `resend_s`, so whoever
+  // drives the episodes sees the end of one even over a best-effort reader.
+  bool episodes_on_command = false;
+  double command_timeout_s = 10.0;
 };
 
 struct EpisodeResult {
@@ -69,7 +75,8 @@ struct EpisodeResult {
 };
 
 struct PlantNodeSummary {
-  std::string stop_reason;  // "done", "duration", "stopped", "no_controller", "no_action", "no_policy"
+  // "done", "duration", "stopped", "no_controller", "no_action", "no_policy", "no_command"
+  std::string stop_reason;
   std::string message;      // human detail for a failure
   std::vector<EpisodeResult> episodes;
   std::uint64_t steps = 0;
@@ -80,6 +87,7 @@ struct PlantNodeSummary {
   std::uint64_t actions_ignored = 0;  // lockstep: answers to an observation not awaited
   std::uint64_t hold_actions = 0;
   std::uint64_t commands = 0;
+  std::uint64_t commands_repeated = 0;  // the same command_seq again: ignored
   std::uint64_t recorded_rows = 0;
   FaultCounters faults;
   std::vector<double> e2e_us;   // observation stamp to action arrival

@@ -150,11 +150,16 @@ class Runner {
                                                std::lock_guard lock(status_.mutex);
                                                status_.samples.emplace_back(monotonic_ns(), st);
                                              });
+    {
+      auto plant = make_hil_plant(s_.plant);
+      control_period_s_ = plant->control_period();
+      command_states_ = s_.start_states;
+      if (!s_.start_from.empty()) command_states_.push_back(start_from_state(*plant));
+    }
+    command_writer_ =
+        &dds_->make_writer<msg::PlantCommand>(dds::plant_command_topic(s_.plant.name), EndpointQos{true, false, 8});
     monitor_ = &dds_->make_reader<msg::Observation>(dds::observation_topic(s_.plant.name), EndpointQos{false, false, 64},
-                                                    [this](const msg::Observation&) {
-                                                      if (first_obs_ns_.load() == 0) first_obs_ns_.store(monotonic_ns());
-                                                      monitored_.fetch_add(1);
-                                                    });
+                                                    [this](const msg::Observation& o) { on_monitored(o); });
     // Transient local: the controller gets it whenever it (re)joins.
     policy_writer_->write(controller::to_msg(policy_));
     start_controller("controller");
@@ -162,6 +167,63 @@ class Runner {
     start_plant("plant");
     if (!wait_plant_seen()) return;
     supervise();
+  }
+
+  std::vector<double> start_from_state(const plants::Plant& plant) const {
+    const auto colon = s_.start_from.rfind(':');
+    return state_from_dataset(plant, s_.start_from.substr(0, colon), std::stoull(s_.start_from.substr(colon + 1)));
+  }
+
+  // The observation at the last step of episode e (or a resend of it) ends that
+  // episode for the command driver.
+  void on_monitored(const msg::Observation& o) {
+    if (first_obs_ns_.load() == 0) first_obs_ns_.store(monotonic_ns());
+    monitored_.fetch_add(1);
+    auto raise_to = [](std::atomic<std::uint64_t>& a, std::uint64_t v) {
+      std::uint64_t prev = a.load();
+      while (prev < v && !a.compare_exchange_weak(prev, v)) {
+      }
+    };
+    raise_to(episodes_started_, o.episode() + 1);
+    const auto step = static_cast<std::uint64_t>(std::llround(o.sim_time() / control_period_s_));
+    if (step >= s_.steps) raise_to(episodes_done_, o.episode() + 1);
+  }
+
+  // episode_start = "command": the reset of episode `next_command_` goes out once the
+  // plant's command reader is matched and the previous episode has ended. The state
+  // and seed are those the plant would have used by itself (hil/episodes.hpp), so the
+  // run equals the in-process rollout either way.
+  // Until the plant is seen in episode e, the same reset goes out again every 0.3 s
+  // (the plant node takes one command_seq once).
+  void drive_episodes() {
+    if (!s_.episodes_on_command) return;
+    const std::int64_t now = monotonic_ns();
+    if (next_command_ > 0 && episodes_started_.load() < next_command_ && now - last_command_ns_ >= 300'000'000) {
+      send_reset(next_command_ - 1, true);
+      return;
+    }
+    if (next_command_ >= s_.episodes) return;
+    if (command_writer_->matched() == 0 || episodes_done_.load() < next_command_) return;
+    send_reset(next_command_++, false);
+  }
+
+  void send_reset(std::uint64_t e, bool repeat) {
+    last_command_ns_ = monotonic_ns();
+    if (repeat) ++commands_repeated_;
+    msg::PlantCommand c;
+    c.command_seq(e + 1);
+    c.kind("reset");
+    c.seed(episode_seed(s_.seed, e));
+    if (!command_states_.empty()) {
+      const auto& st = command_states_[e % command_states_.size()];
+      c.has_state(true);
+      for (std::size_t i = 0; i < st.size() && i < c.state().size(); ++i) c.state()[i] = st[i];
+    } else {
+      c.has_state(false);
+    }
+    command_writer_->write(c);
+    event(repeat ? "reset_repeated" : "reset", plant_tag_,
+          "episode " + std::to_string(e) + ", command_seq " + std::to_string(e + 1));
   }
 
   void write_controller_config() {
@@ -224,6 +286,10 @@ class Runner {
                                std::to_string(o_.domain), "--record", dir_ + "/" + recording_name(tag), "--json",
                                "--require-policy", std::to_string(policy_.version), "--discovery-timeout",
                                num(s_.discovery_timeout_s)};
+    if (s_.episodes_on_command) {
+      // The first reset follows discovery and the policy wait on the runner's side.
+      a.insert(a.end(), {"--episodes-on-command", "--command-timeout", num(std::max(10.0, 2 * s_.discovery_timeout_s))});
+    }
     if (s_.period_s > 0) a.insert(a.end(), {"--period", num(s_.period_s)});
     if (s_.duration_s > 0) a.insert(a.end(), {"--duration", num(s_.duration_s)});
     if (s_.plant.name == "ib") {
@@ -326,6 +392,7 @@ class Runner {
                    "the restarted plant node published again");
         }
       }
+      if (plant_running) drive_episodes();
       if (s_.invalid_policy.enabled && !invalid_sent && t >= s_.invalid_policy.at_s) {
         invalid_sent = true;
         publish_invalid_policy();
@@ -409,6 +476,12 @@ class Runner {
         plants.push_back({{"process", tag}, {"summary", nullptr}, {"note", "no summary (killed or failed)"}});
         continue;
       }
+      const std::string why = j.value("stop_reason", std::string());
+      if (error_.empty() && (why == "no_command" || why == "no_action" || why == "no_policy" || why == "no_controller")) {
+        error_ = tag + " stopped: " + why + ": " + j.value("message", std::string());
+        report_["ok"] = false;
+        report_["error"] = error_;
+      }
       for (auto& e : j["episodes"]) {
         e["process"] = tag;
         episodes.push_back(e);
@@ -416,6 +489,10 @@ class Runner {
       for (auto& [k, v] : j["faults"].items()) injected[k] = injected.value(k, 0ULL) + v.get<std::uint64_t>();
       plants.push_back({{"process", tag}, {"summary", j}});
     }
+    report_["episode_start"] = s_.episodes_on_command ? "command" : "plant";
+    report_["reset_commands_sent"] = next_command_;
+    report_["reset_commands_repeated"] = commands_repeated_;
+    if (s_.compare_lockstep && error_.empty()) add_lockstep_comparison(episodes);
     report_["episodes"] = episodes;
     double ret = 0, pen = 0, succ = 0;
     for (const auto& e : episodes) {
@@ -518,21 +595,57 @@ class Runner {
     if (s_.verify_lockstep && error_.empty()) verify_lockstep();
   }
 
-  void verify_lockstep() {
+  RolloutSpec reference_spec() const {
     RolloutSpec spec;
     spec.plant = s_.plant;
     spec.seed = s_.seed;
     spec.start_states = s_.start_states;
     spec.steps = s_.steps;
     spec.episodes = s_.episodes;
-    if (!s_.start_from.empty()) {
-      auto plant = make_hil_plant(s_.plant);
-      const auto colon = s_.start_from.rfind(':');
-      spec.start_states.push_back(state_from_dataset(*plant, s_.start_from.substr(0, colon),
-                                                     std::stoull(s_.start_from.substr(colon + 1))));
+    if (!s_.start_from.empty()) spec.start_states.push_back(start_from_state(*make_hil_plant(s_.plant)));
+    return spec;
+  }
+
+  // compare_lockstep: each episode's lockstep figures beside the run's own. They come
+  // from the in-process rollout, which lockstep over DDS reproduces bit for bit (the
+  // lockstep tests check that), with the plant node's rules for penalty and success.
+  void add_lockstep_comparison(nlohmann::json& episodes) {
+    const auto steps = reference_rollout(reference_spec(), policy_);
+    struct Figures {
+      double ret = 0;
+      std::uint64_t penalty = 0, trailing = 0, n = 0;
+    };
+    std::map<std::uint64_t, Figures> by_episode;
+    for (const auto& st : steps) {
+      auto& f = by_episode[st.episode];
+      f.ret += st.reward;
+      f.penalty += st.reward < 0 ? 1 : 0;
+      f.trailing = st.reward < 0 ? 0 : f.trailing + 1;
+      ++f.n;
     }
+    const bool has_success = s_.plant.name == "cartpole";
+    double pen = 0, ret = 0, succ = 0;
+    for (auto& e : episodes) {
+      const auto it = by_episode.find(e["episode"].get<std::uint64_t>());
+      if (it == by_episode.end()) continue;
+      const auto& f = it->second;
+      const bool success = has_success && f.trailing * 4 >= s_.steps;
+      e["lockstep"] = {{"return", f.ret}, {"penalty", f.penalty}, {"success", success}};
+      pen += static_cast<double>(f.penalty);
+      ret += f.ret;
+      succ += success ? 1 : 0;
+    }
+    const double n = by_episode.empty() ? 1.0 : static_cast<double>(by_episode.size());
+    report_["lockstep_comparison"] = {
+        {"source", "in-process rollout (equal to lockstep over DDS bit for bit)"},
+        {"penalty_mean", pen / n},
+        {"return_mean", ret / n},
+        {"success_rate", has_success ? nlohmann::json(succ / n) : nlohmann::json(nullptr)}};
+  }
+
+  void verify_lockstep() {
     auto plant = make_hil_plant(s_.plant);
-    const auto expected = reference_rollout(spec, policy_);
+    const auto expected = reference_rollout(reference_spec(), policy_);
     const auto recorded = read_recorded_steps(dir_ + "/recording.csv", plant->observation_names().size(),
                                               plant->action_names().size());
     const auto c = compare_steps(expected, recorded);
@@ -583,6 +696,13 @@ class Runner {
   std::size_t status_seen_before_ = 0;
   std::atomic<std::int64_t> first_obs_ns_{0};
   std::atomic<std::uint64_t> monitored_{0};
+  std::atomic<std::uint64_t> episodes_done_{0};
+  std::atomic<std::uint64_t> episodes_started_{0};
+  std::uint64_t next_command_ = 0;
+  std::uint64_t commands_repeated_ = 0;
+  std::int64_t last_command_ns_ = 0;
+  double control_period_s_ = 0.02;
+  std::vector<std::vector<double>> command_states_;
   ChildProcess controller_;
   ChildProcess plant_;
   std::string controller_log_;
@@ -590,6 +710,7 @@ class Runner {
   std::vector<std::string> plant_tags_;
   std::unique_ptr<DdsNode> dds_;  // last: destroyed first, before the state its callbacks touch
   Writer<msg::Policy>* policy_writer_ = nullptr;
+  Writer<msg::PlantCommand>* command_writer_ = nullptr;
   Reader<msg::Observation>* monitor_ = nullptr;
 };
 

@@ -165,7 +165,8 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
   s.source = source;
   check_keys(t,
              {"name", "plant", "mode", "period", "steps", "episodes", "duration", "seed", "policy", "start_states",
-              "start_from", "discovery_timeout", "timeout", "verify_lockstep", "ib", "controller", "faults"},
+              "start_from", "discovery_timeout", "timeout", "verify_lockstep", "compare_lockstep", "episode_start", "ib",
+              "controller", "faults"},
              source, "");
   s.name = text(t, "name", s.name, source, "");
   s.plant.name = text(t, "plant", "", source, "");
@@ -193,6 +194,11 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
   s.timeout_s = number(t, "timeout", s.timeout_s, source, "", 1.0);
   s.verify_lockstep = flag(t, "verify_lockstep", false, source, "");
   if (s.verify_lockstep && s.mode != Mode::kLockstep) fail(source, "verify_lockstep", "needs mode = \"lockstep\"");
+  s.compare_lockstep = flag(t, "compare_lockstep", false, source, "");
+  const std::string episode_start = text(t, "episode_start", "", source, "");
+  if (!episode_start.empty() && episode_start != "command" && episode_start != "plant") {
+    fail(source, "episode_start", "must be \"command\" or \"plant\", got \"" + episode_start + "\"");
+  }
   if (const auto* ib = subtable(t, "ib", source, "")) {
     check_keys(*ib, {"setpoint", "stationary"}, source, "ib.");
     s.plant.ib_setpoint = number(*ib, "setpoint", s.plant.ib_setpoint, source, "ib.", 0.0);
@@ -210,6 +216,18 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
     s.controller_toml = os.str();
   }
   if (const auto* f = subtable(t, "faults", source, "")) read_faults(*f, s);
+  // A reset command carries at most kCommandStateSize values (idl PlantCommand.state);
+  // a restarted plant node would wait for commands the runner already sent.
+  constexpr std::size_t kCommandStateSize = 8;
+  bool fits = s.plant.name == "cartpole" || s.start_from.empty();
+  for (const auto& st : s.start_states) fits = fits && st.size() <= kCommandStateSize;
+  if (episode_start == "command" && !fits) {
+    fail(source, "episode_start", "\"command\" cannot carry a start state of more than 8 values; use \"plant\"");
+  }
+  if (episode_start == "command" && s.plant_restart.enabled) {
+    fail(source, "episode_start", "\"command\" does not work with faults.plant_restart; use \"plant\"");
+  }
+  s.episodes_on_command = episode_start.empty() ? fits && !s.plant_restart.enabled : episode_start == "command";
   try {
     s.faults.validate();
   } catch (const std::invalid_argument& e) {

@@ -7,7 +7,13 @@
 //   policy (JSON policy file, relative to the scenario file), start_states (array of
 //   full plant states, cycled per episode) or start_from ("DATA.csv:ROW"),
 //   discovery_timeout (s), timeout (s, whole run bound), verify_lockstep (bool:
-//   compare with the in-process rollout)
+//   compare with the in-process rollout), compare_lockstep (bool: report each
+//   episode's lockstep penalty/return/success, from the in-process rollout that
+//   lockstep over DDS equals bit for bit, beside the run's own), episode_start
+//   ("command": the runner sends a PlantCommand reset with the episode's start state
+//   and seed at each episode start, one plant process for all episodes; "plant": the
+//   plant node starts its episodes by itself. Default "command", except "plant" when
+//   [faults.plant_restart] is set or a start state does not fit in a command (IB))
 //   [ib]         setpoint, stationary
 //   [controller] passed to fuzzyrl-controller's config file (plant and domain are set
 //                by the runner), e.g. rate_hz, watchdog_periods, safe_action
@@ -65,6 +71,8 @@ struct Scenario {
   double discovery_timeout_s = 10.0;
   double timeout_s = 120.0;
   bool verify_lockstep = false;
+  bool compare_lockstep = false;
+  bool episodes_on_command = true;  // episode_start = "command"
   std::string controller_toml;  // the [controller] table, as TOML text
   double controller_rate_hz = 1000.0;
   int watchdog_periods = 50;

@@ -98,6 +98,10 @@ TEST(HilScenario, BadInputNamesTheKeyAndTheReason) {
       {m + "[faults.invalid_policy]\nkind = \"evil\"\n", "faults.invalid_policy.kind"},
       {m + "[ib]\nsetpoint = 120\n", "ib.setpoint"},
       {m + "steps = [\n", "t.toml:"},
+      {m + "episode_start = \"sometimes\"\n", "episode_start: must be"},
+      {m + "episode_start = \"command\"\n[faults.plant_restart]\nat = 1.0\n", "episode_start: \"command\" does not work"},
+      {"plant = \"ib\"\npolicy = \"p\"\nepisode_start = \"command\"\nstart_states = [[0, 0, 0, 0, 0, 0, 0, 0, 0]]\n",
+       "episode_start"},
   };
   for (const auto& [text, expected] : cases) {
     SCOPED_TRACE(text);
@@ -109,6 +113,15 @@ TEST(HilScenario, BadInputNamesTheKeyAndTheReason) {
       EXPECT_EQ(std::string(e.what()).rfind("t.toml", 0), 0u) << "names the file first";
     }
   }
+}
+
+// Which start is the default: the runner's reset commands, unless they cannot work.
+TEST(HilScenario, EpisodesStartOnCommandByDefaultExceptWithAPlantRestart) {
+  EXPECT_TRUE(parse_scenario(kMinimal, "t.toml", "/b").episodes_on_command);
+  EXPECT_FALSE(parse_scenario(std::string(kMinimal) + "episode_start = \"plant\"\n", "t.toml", "/b").episodes_on_command);
+  EXPECT_FALSE(
+      parse_scenario(std::string(kMinimal) + "[faults.plant_restart]\nat = 1.0\n", "t.toml", "/b").episodes_on_command);
+  EXPECT_TRUE(parse_scenario(std::string(kMinimal) + "compare_lockstep = true\n", "t.toml", "/b").compare_lockstep);
 }
 
 TEST(HilScenario, MissingFileIsAnError) {

@@ -14,6 +14,7 @@
 
 #include "hil/process.hpp"
 #include "hil/rollout.hpp"
+#include "hil/scenario.hpp"
 #include "rt_controller/policy/policy_json.hpp"
 #include "rt_controller/policy/random_policy.hpp"
 
@@ -297,6 +298,159 @@ TEST(IntegrationHil, RealtimeCartpoleAt50HzWith1kHzControllerBesideLockstep) {
                rt.report["penalty_mean"].dump().c_str());
   EXPECT_GT(rt.report["e2e_us"]["count"].get<int>(), 0);
   expect_nothing_lost(rt);
+}
+
+// hil/scenarios/cartpole_swingup_realtime.toml with some keys replaced line by line
+// (the policy path made absolute, since the test writes the scenario elsewhere).
+std::string swingup_scenario(const std::string& mode, const std::string& start_states, std::size_t episodes,
+                             int watchdog_periods) {
+  std::istringstream in(slurp(kScenarios + "/cartpole_swingup_realtime.toml"));
+  std::ostringstream out;
+  std::string line;
+  bool in_states = false;
+  auto starts = [&](const char* key) { return line.rfind(key, 0) == 0; };
+  while (std::getline(in, line)) {
+    if (in_states) {
+      // A multi-line array ends at a line starting with ']'.
+      in_states = line.rfind("]", 0) != 0;
+      continue;
+    }
+    if (starts("mode ")) {
+      out << "mode = \"" << mode << "\"\n";
+    } else if (starts("policy ")) {
+      out << "policy = \"" << kScenarios << "/policies/cartpole_swingup.json\"\n";
+    } else if (starts("episodes ")) {
+      out << "episodes = " << episodes << "\n";
+    } else if (starts("watchdog_periods ")) {
+      out << "watchdog_periods = " << watchdog_periods << "\n";
+    } else if (starts("start_states ")) {
+      out << "start_states = " << start_states << "\n";
+      in_states = line.find("]]") == std::string::npos;
+    } else {
+      out << line << "\n";
+    }
+  }
+  return out.str();
+}
+
+std::string states_toml(const std::vector<std::vector<double>>& states) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "[";
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    os << (i ? ", " : "") << "[";
+    for (std::size_t j = 0; j < states[i].size(); ++j) os << (j ? ", " : "") << states[i][j];
+    os << "]";
+  }
+  os << "]";
+  return os.str();
+}
+
+// The swing-up guarantee: from every start state the learned policy swings up from in
+// lockstep (over DDS), it swings up in real time too (plant 50 Hz, controller 1 kHz).
+// The policy file may be replaced by a better one; nothing here depends on its numbers.
+TEST(IntegrationHil, RealtimeSwingUpFromTheStatesLockstepSwingsUpFrom) {
+  std::vector<std::vector<double>> states;
+  {
+    const auto sc = load_scenario(kScenarios + "/cartpole_swingup_realtime.toml");
+    states = sc.start_states;
+  }
+  ASSERT_FALSE(states.empty());
+  const auto ls = run_scenario_text(
+      swingup_scenario("lockstep", states_toml(states), states.size(), 5000), 195);
+  expect_ok(ls);
+  ASSERT_EQ(ls.report["episodes"].size(), states.size());
+  std::vector<std::vector<double>> swung;
+  std::vector<nlohmann::json> ls_episodes;
+  for (std::size_t e = 0; e < states.size(); ++e) {
+    const auto& ep = ls.report["episodes"][e];
+    // The in-process figures beside lockstep over DDS must agree exactly.
+    EXPECT_EQ(ep["lockstep"]["penalty"], ep["penalty"]) << ep.dump();
+    EXPECT_EQ(ep["lockstep"]["success"], ep["success"]) << ep.dump();
+    std::fprintf(stderr, "swing-up lockstep start %zu: penalty %s success %s\n", e, ep["penalty"].dump().c_str(),
+                 ep["success"].dump().c_str());
+    // Real time costs 10 s of wall time per episode: at most 3 keep the test short.
+    if (ep["success"].get<bool>() && swung.size() < 3) {
+      swung.push_back(states[e]);
+      ls_episodes.push_back(ep);
+    }
+  }
+  ASSERT_GE(swung.size(), 1u) << "the policy swings up from none of the start states in lockstep";
+  const auto rt = run_scenario_text(swingup_scenario("realtime", states_toml(swung), swung.size(), 50), 197, 110);
+  expect_ok(rt);
+  ASSERT_EQ(rt.report["episodes"].size(), swung.size());
+  for (std::size_t i = 0; i < swung.size(); ++i) {
+    const auto& ep = rt.report["episodes"][i];
+    // The report puts the lockstep figures beside the real-time ones.
+    ASSERT_TRUE(ep.contains("lockstep")) << ep.dump();
+    EXPECT_EQ(ep["lockstep"]["penalty"], ls_episodes[i]["penalty"]) << ep.dump();
+    std::fprintf(stderr, "swing-up start %s: penalty lockstep %s, real time %s; success real time %s\n",
+                 states_toml({swung[i]}).c_str(), ep["lockstep"]["penalty"].dump().c_str(),
+                 ep["penalty"].dump().c_str(), ep["success"].dump().c_str());
+    ::testing::Test::RecordProperty("swingup_penalty_lockstep_" + std::to_string(i), ep["lockstep"]["penalty"].dump());
+    ::testing::Test::RecordProperty("swingup_penalty_realtime_" + std::to_string(i), ep["penalty"].dump());
+    EXPECT_EQ(ep["steps"], 500) << ep.dump();
+    EXPECT_TRUE(ep["success"].get<bool>()) << "real time does not swing up from " << states_toml({swung[i]}) << ": "
+                                           << ep.dump();
+  }
+  std::fprintf(stderr, "swing-up penalty mean lockstep %s, real time %s (%zu starts); startup %s\n",
+               rt.report["lockstep_comparison"]["penalty_mean"].dump().c_str(), rt.report["penalty_mean"].dump().c_str(),
+               swung.size(), rt.report["startup"].dump().c_str());
+  expect_nothing_lost(rt);
+}
+
+// Episodes on command: the runner resets the one plant process at each episode start
+// (PlantCommand with the episode's start state and seed); the same start state gives
+// the same lockstep trajectory, and each reset shows in the recording.
+TEST(IntegrationHil, RunnerResetsEachEpisodeByCommandAndTheSameStartRepeats) {
+  const auto r = run_scenario_text("name = \"resets\"\nplant = \"cartpole\"\nmode = \"lockstep\"\nsteps = 60\n"
+                                   "episodes = 3\nseed = 5\npolicy = \"" +
+                                       cartpole_policy() +
+                                       "\"\nstart_states = [[0.5, 0.0, 0.1, 0.0]]\nverify_lockstep = true\n"
+                                       "episode_start = \"command\"\n"
+                                       "[controller]\nrate_hz = 1000.0\nwatchdog_periods = 5000\nlock_memory = false\n",
+                                   196);
+  expect_ok(r);
+  EXPECT_EQ(r.report["episode_start"], "command");
+  EXPECT_EQ(r.report["reset_commands_sent"], 3);
+  ASSERT_EQ(r.report["plant_nodes"].size(), 1u);  // one plant process for all episodes
+  EXPECT_EQ(r.report["plant_nodes"][0]["summary"]["commands"], 3);
+  EXPECT_TRUE(r.report["lockstep_check"]["identical"].get<bool>()) << r.report["lockstep_check"].dump();
+  ASSERT_EQ(r.report["episodes"].size(), 3u);
+
+  // Every reset row names the command that started its episode.
+  std::ifstream in(r.dir + "/recording.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::pair<std::string, std::string>> resets;  // episode, events
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string item;
+    while (std::getline(ss, item, ',')) f.push_back(item);
+    if (f.size() > 6 && f[0] == "reset") resets.emplace_back(f[1], f[6]);
+  }
+  ASSERT_EQ(resets.size(), 3u);
+  for (std::size_t e = 0; e < 3; ++e) {
+    EXPECT_EQ(resets[e].first, std::to_string(e));
+    EXPECT_EQ(resets[e].second, "command:" + std::to_string(e + 1));
+  }
+
+  // The same start state: the same trajectory, bit for bit, in every episode.
+  const auto steps = read_recorded_steps(r.dir + "/recording.csv", 4, 1);
+  std::vector<std::vector<StepRecord>> by_episode(3);
+  for (const auto& s : steps) {
+    ASSERT_LT(s.episode, 3u);
+    by_episode[s.episode].push_back(s);
+  }
+  for (std::size_t e = 1; e < 3; ++e) {
+    ASSERT_EQ(by_episode[e].size(), 60u);
+    auto renumbered = by_episode[e];
+    for (auto& s : renumbered) s.episode = 0;
+    const auto c = compare_steps(by_episode[0], renumbered);
+    EXPECT_TRUE(c.identical) << "episode " << e << ": " << c.first_difference;
+  }
+  EXPECT_EQ(r.report["episodes"][0]["return"], r.report["episodes"][2]["return"]);
 }
 
 TEST(IntegrationHil, RealtimeIbBesideLockstep) {

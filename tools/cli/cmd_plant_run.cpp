@@ -35,6 +35,8 @@ struct PlantRunOptions {
   bool nonstationary = false;
   double discovery_timeout = 10.0;
   double action_timeout = 5.0;
+  bool episodes_on_command = false;
+  double command_timeout = 10.0;
   std::uint64_t require_policy = 0;
   // Faults (see hil/fault_injector.hpp); the scenario runner passes these through.
   double drop = 0, duplicate = 0, reorder = 0, nan = 0;
@@ -84,6 +86,8 @@ hil::PlantNodeConfig to_config(const PlantRunOptions& o) {
   c.record_path = o.record;
   c.discovery_timeout_s = o.discovery_timeout;
   c.action_timeout_s = o.action_timeout;
+  c.episodes_on_command = o.episodes_on_command;
+  c.command_timeout_s = o.command_timeout;
   c.require_policy_version = o.require_policy;
   auto plant = hil::make_hil_plant(c.plant);
   for (const auto& s : o.init) c.start_states.push_back(hil::parse_state(s));
@@ -183,6 +187,9 @@ const Registrar kRegistrar{"plant~run", [](CLI::App& app) {
   cmd->add_flag("--nonstationary", o->nonstationary, "IB: drifting setpoint");
   cmd->add_option("--discovery-timeout", o->discovery_timeout, "s to wait for the controller to appear");
   cmd->add_option("--action-timeout", o->action_timeout, "lockstep: s to wait for one answer");
+  cmd->add_flag("--episodes-on-command", o->episodes_on_command,
+                "start every episode on a reset command (its state and seed) instead of by itself");
+  cmd->add_option("--command-timeout", o->command_timeout, "with --episodes-on-command: s to wait for each reset");
   cmd->add_option("--require-policy", o->require_policy, "wait until the controller reports this policy version active");
   cmd->add_option("--drop", o->drop, "fault: probability to drop an observation");
   cmd->add_option("--duplicate", o->duplicate, "fault: probability to send an observation twice");
