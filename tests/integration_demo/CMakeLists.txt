@@ -10,3 +10,12 @@ if(TARGET fuzzyrl AND TARGET fuzzyrl-controller AND TARGET fuzzyrl::trainer)
   add_dependencies(integration_demo_test fuzzyrl fuzzyrl-controller)
   gtest_discover_tests(integration_demo_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400)
 endif()
+
+# The trainer node offline (no DDS) with FGPRL on tiny data sets (cart-pole and IB).
+if(TARGET fuzzyrl::trainer)
+  add_executable(trainer_node_test trainer_node_test.cpp)
+  fuzzyrl_warnings(trainer_node_test)
+  target_link_libraries(trainer_node_test PRIVATE fuzzyrl::trainer fuzzyrl::plants nlohmann_json::nlohmann_json
+                        GTest::gtest_main)
+  gtest_discover_tests(trainer_node_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endif()

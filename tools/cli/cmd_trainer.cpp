@@ -1,6 +1,6 @@
 // `fuzzyrl trainer run`: the trainer node (trainer/node/trainer_node.hpp) as a process:
 // data from a file or recorded live over DDS under the exploration policy, world
-// models, FPSRL, and hot swaps of better policies into the running controller.
+// models, FPSRL or FGPRL, and hot swaps of better policies into the running controller.
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -30,8 +30,8 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
   auto* cmd = group->add_subcommand("run", "Record or load data, train world models, search policies, publish the better ones");
   auto o = std::make_shared<TrainerOptions>();
   auto& c = o->config;
-  cmd->add_option("--plant", c.plant, "cartpole (ib: not yet)")->capture_default_str();
-  cmd->add_option("--method", c.method, "fpsrl (fgprl when available)")->capture_default_str();
+  cmd->add_option("--plant", c.plant, "cartpole or ib (ib: --data only)")->capture_default_str();
+  cmd->add_option("--method", c.method, "fpsrl or fgprl")->capture_default_str();
   cmd->add_option("--data", c.data_path, "data set CSV (as written by `fuzzyrl dataset`)");
   cmd->add_option("--record", c.record_seconds, "record this many seconds of exploration from the live topics");
   cmd->add_option("--run-dir", c.run_dir, "run folder (data, models, policies, log)")->capture_default_str();
@@ -41,8 +41,15 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
   cmd->add_option("--rules", c.rules, "FPSRL rules")->capture_default_str();
   cmd->add_flag("--mirror,!--no-mirror", c.mirror,
                 "rules in mirrored pairs (the cart-pole's odd symmetry; default on, needs an even --rules)");
+  cmd->add_option("--features", c.features_path, "FPSRL on the IB: feature lists file (fuzzyrl select-features --out)");
+  cmd->add_option("--top", c.top, "with --features: the first K features of each list (0: all)")->capture_default_str();
+  cmd->add_option("--population", c.population, "FGPRL individuals per generation")->capture_default_str();
+  cmd->add_option("--generations", c.generations, "FGPRL generations per round (generation 0 included)")->capture_default_str();
+  cmd->add_option("--max-rules", c.max_rules, "FGPRL rule slots per rule base")->capture_default_str();
+  cmd->add_option("--tune-particles", c.tune_particles, "FGPRL: PSO particles tuning each front member")->capture_default_str();
+  cmd->add_option("--tune-iterations", c.tune_iterations, "FGPRL: PSO iterations tuning each front member (0: none)")->capture_default_str();
   cmd->add_option("--particles", c.particles, "PSO particles")->capture_default_str();
-  cmd->add_option("--rounds", c.rounds, "search rounds (a publish check after each)")->capture_default_str();
+  cmd->add_option("--rounds", c.rounds, "search rounds (a publish check after each; FGPRL: one GP run each)")->capture_default_str();
   cmd->add_option("--iterations", c.iterations, "PSO iterations per round")->capture_default_str();
   cmd->add_option("--topology", c.topology, "PSO neighbourhood: ring or star")->capture_default_str();
   cmd->add_option("--search-seconds", c.search_seconds, "wall-time bound of the search (0: none)")->capture_default_str();

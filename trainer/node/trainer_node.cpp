@@ -27,6 +27,8 @@
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/policy_json.hpp"
 #include "rt_controller/policy/validate.hpp"
+#include "trainer/fgprl/fgprl.hpp"
+#include "trainer/fgprl/tree.hpp"
 #include "trainer/fitness/fitness.hpp"
 #include "trainer/fpsrl/encoding.hpp"
 #include "trainer/fpsrl/fpsrl.hpp"
@@ -266,16 +268,61 @@ std::pair<std::size_t, std::size_t> write_transitions(const plants::Plant& plant
   return {rows, trajs};
 }
 
+// FPSRL's layout: cart-pole `rules` rules over all four inputs; IB one rule base per
+// action over the first `top` (0 = all) features of its list in `features_path`.
+PolicyLayout node_fpsrl_layout(const TrainerNodeConfig& cfg, const policy::PlantSpec& spec, bool mirrored) {
+  if (cfg.plant == "cartpole") return cartpole_layout(static_cast<std::size_t>(cfg.rules), mirrored);
+  FeatureLists lists;
+  try {
+    lists = read_feature_lists(cfg.features_path);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument("features '" + cfg.features_path + "': " + e.what());
+  }
+  if (lists.plant != spec.name) throw std::invalid_argument("features '" + cfg.features_path + "' is for plant '" + lists.plant + "'");
+  if (lists.per_action.size() != spec.actions.size()) {
+    throw std::invalid_argument("features '" + cfg.features_path + "': " + std::to_string(lists.per_action.size()) +
+                                " lists for " + std::to_string(spec.actions.size()) + " actions");
+  }
+  PolicyLayout layout{spec.name, {}};
+  for (std::size_t a = 0; a < spec.actions.size(); ++a) {
+    auto list = lists.per_action[a];
+    if (cfg.top > 0) {
+      if (list.size() < static_cast<std::size_t>(cfg.top)) {
+        throw std::invalid_argument("top " + std::to_string(cfg.top) + ": the list of " + spec.actions[a].name + " in '" +
+                                    cfg.features_path + "' has only " + std::to_string(list.size()) + " features");
+      }
+      list.resize(static_cast<std::size_t>(cfg.top));
+    }
+    layout.bases.push_back(RuleBaseLayout{spec.actions[a].name, list, static_cast<std::size_t>(cfg.rules), false});
+  }
+  return layout;
+}
+
 void check_config(const TrainerNodeConfig& c) {
   if (c.plant != "cartpole" && c.plant != "ib") throw std::invalid_argument("plant must be cartpole or ib, got '" + c.plant + "'");
-  if (c.method != "fpsrl") {
-    throw std::invalid_argument("method '" + c.method + "' is not available (this build has: fpsrl)");
+  if (c.method != "fpsrl" && c.method != "fgprl") {
+    throw std::invalid_argument("method must be fpsrl or fgprl, got '" + c.method + "'");
   }
   if (c.data_path.empty() == !(c.record_seconds > 0)) {
     throw std::invalid_argument("give exactly one of data (a data set file) and record (seconds > 0)");
   }
   if (!c.publish && c.record_seconds > 0) throw std::invalid_argument("record needs DDS (publish must be on)");
-  if (c.plant == "ib") throw std::invalid_argument("plant 'ib': the trainer node's FPSRL layout needs feature lists; only cartpole is supported here");
+  if (c.plant == "ib" && c.record_seconds > 0) {
+    throw std::invalid_argument("plant 'ib': record is not possible (the IB data must hold the full latent state, "
+                                "which the observation topic does not carry); give data (`fuzzyrl dataset --plant ib`)");
+  }
+  if (c.plant == "ib" && c.method == "fpsrl" && c.features_path.empty()) {
+    throw std::invalid_argument("plant 'ib' with method fpsrl needs features (a feature lists file from "
+                                "`fuzzyrl select-features --out`), or use method fgprl");
+  }
+  if (c.top < 0) throw std::invalid_argument("top must be >= 0");
+  if (c.method == "fgprl") {
+    if (c.population < 2) throw std::invalid_argument("population must be >= 2");
+    if (c.generations < 1) throw std::invalid_argument("generations must be >= 1");
+    if (c.tune_particles < 2 && c.tune_iterations > 0) throw std::invalid_argument("tune_particles must be >= 2");
+    if (c.tune_iterations < 0) throw std::invalid_argument("tune_iterations must be >= 0");
+    if (c.max_rules < 1 || c.max_rules > 16) throw std::invalid_argument("max_rules must be in 1..16");
+  }
   if (!(c.margin >= 0) || !std::isfinite(c.margin)) throw std::invalid_argument("margin must be >= 0, got " + num(c.margin));
   if (c.rules < 1 || c.rules > 64) throw std::invalid_argument("rules must be in 1..64");
   if (c.particles < 2) throw std::invalid_argument("particles must be >= 2");
@@ -296,6 +343,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   RunFiles run(cfg.run_dir, log);
   const auto plant = plants::make_plant(cfg.plant);
   const policy::PlantSpec& spec = *policy::find_plant_spec(cfg.plant);
+  if (cfg.method == "fpsrl") (void)node_fpsrl_layout(cfg, spec, false);  // a bad features file fails now, not after training
   nlohmann::json summary{{"plant", cfg.plant}, {"method", cfg.method}, {"seed", cfg.seed},
                          {"run_dir", cfg.run_dir}, {"margin", cfg.margin}};
   nlohmann::json published = nlohmann::json::array();
@@ -344,6 +392,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     nlohmann::json compact{{"method", prov.value("method", "")}, {"seed", prov.value("seed", 0)},
                            {"model_fitness", prov.value("model_fitness", 0.0)},
                            {"evaluations", prov.value("evaluations", 0)},
+                           {"complexity", policy::complexity(p)},
                            {"data", fs::path(prov.value("data", "")).filename().string()},
                            {"model", fs::path(prov.value("model", "")).filename().string()}};
     p.provenance_json = compact.dump();
@@ -438,6 +487,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   fs_setup.horizon = cfg.horizon;
   fs_setup.seed = cfg.seed;
   fs_setup.threads = cfg.threads;
+  if (cfg.plant == "ib") fs_setup.data_path = data_path;  // the IB's start states
   auto engine = make_model_fitness_engine(fs_setup, model);
   const ResolvedSetup resolved = resolve(fs_setup);
   auto model_fitness = [&](const policy::Policy& p) {
@@ -454,17 +504,6 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   }
   summary["active_model_fitness_at_start"] = std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr);
 
-  // Mirrored pairs halve the search space (the cart-pole's odd symmetry); an odd
-  // rule count cannot be mirrored and runs the paper's plain layout.
-  const bool mirrored = cfg.mirror && cfg.rules % 2 == 0;
-  const FlatEncoding encoding(spec, cartpole_layout(static_cast<std::size_t>(cfg.rules), mirrored),
-                              observed_input_ranges(data, spec));
-  run.event("phase", {{"phase", "search"}, {"dimension", encoding.dimension()}, {"complexity", encoding.complexity()}});
-  run.say("trainer: FPSRL, " + std::to_string(cfg.rules) + (mirrored ? " mirrored" : "") + " rules (complexity " + std::to_string(encoding.complexity()) +
-          ", " + std::to_string(encoding.dimension()) + " parameters), " + std::to_string(cfg.particles) +
-          " particles, " + std::to_string(cfg.rounds) + " rounds of " + std::to_string(cfg.iterations) +
-          " iterations; F~ over " + std::to_string(resolved.n_states) + " start states, horizon " +
-          std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
   std::ofstream curve(run.path("curve.csv"), std::ios::trunc);
   curve << "round,iteration,evaluations,seconds,best,mean\n";
   const PolicyBatchFitness batch = [&](std::span<const policy::CompiledPolicy* const> ps, std::span<double> f) {
@@ -477,52 +516,151 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   std::uint64_t evaluations = 0;
   const double t_search = run.elapsed();
   int rounds_done = 0;
-  for (int round = 0; round < cfg.rounds && !g_stop; ++round) {
-    if (cfg.search_seconds > 0 && run.elapsed() - t_search >= cfg.search_seconds) break;
-    PsoConfig pso;
-    pso.particles = static_cast<std::size_t>(cfg.particles);
-    pso.max_iterations = static_cast<std::size_t>(cfg.iterations);
-    pso.topology = parse_topology(cfg.topology);
-    pso.seed = cfg.seed * 1000 + static_cast<std::uint64_t>(round);
-    if (cfg.search_seconds > 0) pso.max_seconds = std::max(1.0, cfg.search_seconds - (run.elapsed() - t_search));
-    std::vector<double> initial;
-    if (best) initial = encoding.encode(*best);
-    const FpsrlResult r = run_fpsrl(encoding, spec, batch, pso, initial);
-    for (const auto& pt : r.search.curve) {
-      curve << round << "," << pt.iteration << "," << (evaluations + pt.evaluations) << ","
-            << num(t_search + pt.seconds) << "," << num(std::max(pt.best, best_fitness)) << "," << num(pt.mean) << "\n";
+  nlohmann::json front_points = nlohmann::json::array();  // every member of the final front (fgprl)
+  if (cfg.method == "fpsrl") {
+    // Mirrored pairs halve the search space (the cart-pole's odd symmetry); an odd
+    // rule count cannot be mirrored and runs the paper's plain layout.
+    const bool mirrored = cfg.plant == "cartpole" && cfg.mirror && cfg.rules % 2 == 0;
+    const FlatEncoding encoding(spec, node_fpsrl_layout(cfg, spec, mirrored), observed_input_ranges(data, spec));
+    run.event("phase", {{"phase", "search"}, {"dimension", encoding.dimension()}, {"complexity", encoding.complexity()}});
+    run.say("trainer: FPSRL, " + std::to_string(cfg.rules) + (mirrored ? " mirrored" : "") + " rules (complexity " + std::to_string(encoding.complexity()) +
+            ", " + std::to_string(encoding.dimension()) + " parameters), " + std::to_string(cfg.particles) +
+            " particles, " + std::to_string(cfg.rounds) + " rounds of " + std::to_string(cfg.iterations) +
+            " iterations; F~ over " + std::to_string(resolved.n_states) + " start states, horizon " +
+            std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
+    for (int round = 0; round < cfg.rounds && !g_stop; ++round) {
+      if (cfg.search_seconds > 0 && run.elapsed() - t_search >= cfg.search_seconds) break;
+      PsoConfig pso;
+      pso.particles = static_cast<std::size_t>(cfg.particles);
+      pso.max_iterations = static_cast<std::size_t>(cfg.iterations);
+      pso.topology = parse_topology(cfg.topology);
+      pso.seed = cfg.seed * 1000 + static_cast<std::uint64_t>(round);
+      if (cfg.search_seconds > 0) pso.max_seconds = std::max(1.0, cfg.search_seconds - (run.elapsed() - t_search));
+      std::vector<double> initial;
+      if (best) initial = encoding.encode(*best);
+      const FpsrlResult r = run_fpsrl(encoding, spec, batch, pso, initial);
+      for (const auto& pt : r.search.curve) {
+        curve << round << "," << pt.iteration << "," << (evaluations + pt.evaluations) << ","
+              << num(t_search + pt.seconds) << "," << num(std::max(pt.best, best_fitness)) << "," << num(pt.mean) << "\n";
+      }
+      curve.flush();
+      evaluations += r.search.evaluations;
+      ++rounds_done;
+      if (r.fitness > best_fitness) {
+        best_fitness = r.fitness;
+        best = r.policy;
+      }
+      run.event("search", {{"round", round}, {"evaluations", evaluations}, {"best_model_fitness", best_fitness},
+                           {"active_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}});
+      run.say("trainer: round " + std::to_string(round + 1) + "/" + std::to_string(cfg.rounds) + ": " +
+              std::to_string(evaluations) + " evaluations, best F~ " + num(best_fitness) + ", active F~ " +
+              (std::isfinite(active_fitness) ? num(active_fitness) : std::string("none")));
+      if (best && best_fitness > active_fitness + cfg.margin) {
+        nlohmann::json prov{{"method", cfg.method}, {"seed", cfg.seed}, {"round", round}, {"evaluations", evaluations},
+                            {"model_fitness", best_fitness}, {"data", data_path}, {"data_rows", data.rows},
+                            {"data_fingerprint", std::to_string(dataset_fingerprint(data))}, {"model", model_path},
+                            {"fitness", {{"n_states", resolved.n_states}, {"horizon", resolved.horizon}, {"gamma", resolved.gamma},
+                                         {"seed", cfg.seed}, {"states", "train"}}},
+                            {"rules", cfg.rules}, {"mirrored", mirrored}, {"particles", cfg.particles}, {"complexity", encoding.complexity()},
+                            {"previous_version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)},
+                            {"previous_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}};
+        const std::string outcome = publish(*best, prov);
+        if (outcome == "live" || !link) active_fitness = best_fitness;
+      }
     }
-    curve.flush();
-    evaluations += r.search.evaluations;
-    ++rounds_done;
-    if (r.fitness > best_fitness) {
-      best_fitness = r.fitness;
-      best = r.policy;
+
+  } else {
+    // FGPRL: the GP has no per-generation hook (fgprl.hpp), so the node runs it in
+    // rounds of independent runs (seed per round) and merges their tuned fronts.
+    const fgprl::FloatBounds bounds(spec, observed_input_ranges(data, spec));
+    fgprl::FgprlConfig gp;
+    gp.population = static_cast<std::size_t>(cfg.population);
+    gp.generations = static_cast<std::size_t>(cfg.generations);
+    gp.limits.max_rules = static_cast<std::size_t>(cfg.max_rules);
+    // Room for every rule base at the rule and dimension limits (as `fuzzyrl fgprl`).
+    gp.limits.max_nodes = 1 + spec.actions.size() * (2 + gp.limits.max_rules * (2 + 4 * gp.limits.max_dims));
+    gp.tune_particles = static_cast<std::size_t>(std::max(cfg.tune_particles, 2));
+    gp.tune_iterations = static_cast<std::size_t>(cfg.tune_iterations);
+    fgprl::check_config(gp, spec.actions.size());  // std::invalid_argument naming the field
+    run.event("phase", {{"phase", "search"}, {"method", "fgprl"}, {"population", cfg.population}, {"generations", cfg.generations}});
+    run.say("trainer: FGPRL, population " + std::to_string(cfg.population) + " x " + std::to_string(cfg.generations) +
+            " generations per round, " + std::to_string(cfg.rounds) + " rounds, max " + std::to_string(cfg.max_rules) +
+            " rules, tuning " + std::to_string(gp.tune_particles) + " x " + std::to_string(gp.tune_iterations) +
+            " per front member; F~ over " + std::to_string(resolved.n_states) + " start states, horizon " +
+            std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
+    fgprl::ParetoArchive archive;
+    struct PublishedPoint {
+      int complexity;
+      double fitness;
+      std::uint64_t version;
+    };
+    std::vector<PublishedPoint> published_points;
+    for (int round = 0; round < cfg.rounds && !g_stop; ++round) {
+      if (cfg.search_seconds > 0 && run.elapsed() - t_search >= cfg.search_seconds) break;
+      gp.seed = cfg.seed * 1000 + static_cast<std::uint64_t>(round);
+      const double t_round = run.elapsed();
+      const fgprl::FgprlResult r = fgprl::run_fgprl(spec, bounds, batch, gp);
+      for (const auto& g : r.curve) {
+        curve << round << "," << g.generation << "," << (evaluations + g.evaluations) << "," << num(t_round + g.seconds)
+              << "," << num(std::max({g.best_fitness, best_fitness, archive.best_fitness()})) << ",nan\n";
+      }
+      curve.flush();
+      evaluations += r.evaluations + r.tune_evaluations;
+      ++rounds_done;
+      for (const auto& m : r.front) archive.offer(m.tree, m.complexity, m.fitness);
+      for (const auto& m : r.tuned_front) archive.offer(m.tree, m.complexity, m.fitness);
+      if (archive.size() == 0) continue;
+      // Sorted by complexity with fitness strictly increasing: the last is the best.
+      const fgprl::Member& top = archive.members().back();
+      if (top.fitness > best_fitness) {
+        best_fitness = top.fitness;
+        best = fgprl::to_policy(top.tree, spec);
+      }
+      run.event("search", {{"round", round}, {"evaluations", evaluations}, {"best_model_fitness", best_fitness},
+                           {"front_size", archive.size()},
+                           {"active_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}});
+      run.say("trainer: round " + std::to_string(round + 1) + "/" + std::to_string(cfg.rounds) + ": " +
+              std::to_string(evaluations) + " evaluations, front of " + std::to_string(archive.size()) + ", best F~ " +
+              num(best_fitness) + " (complexity " + std::to_string(top.complexity) + "), active F~ " +
+              (std::isfinite(active_fitness) ? num(active_fitness) : std::string("none")));
+      if (best && best_fitness > active_fitness + cfg.margin) {
+        nlohmann::json prov{{"method", cfg.method}, {"seed", cfg.seed}, {"round", round}, {"evaluations", evaluations},
+                            {"model_fitness", best_fitness}, {"data", data_path}, {"data_rows", data.rows},
+                            {"data_fingerprint", std::to_string(dataset_fingerprint(data))}, {"model", model_path},
+                            {"fitness", {{"n_states", resolved.n_states}, {"horizon", resolved.horizon}, {"gamma", resolved.gamma},
+                                         {"seed", cfg.seed}, {"states", "train"}}},
+                            {"population", cfg.population}, {"generations", cfg.generations}, {"max_rules", cfg.max_rules},
+                            {"gp_seed", gp.seed}, {"tune", {{"particles", gp.tune_particles}, {"iterations", gp.tune_iterations}}},
+                            {"front_size", archive.size()}, {"complexity", top.complexity},
+                            {"previous_version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)},
+                            {"previous_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}};
+        const std::uint64_t version = next_version;
+        const std::string outcome = publish(*best, prov);
+        published_points.push_back({top.complexity, top.fitness, version});
+        if (outcome == "live" || !link) active_fitness = best_fitness;
+      }
     }
-    run.event("search", {{"round", round}, {"evaluations", evaluations}, {"best_model_fitness", best_fitness},
-                         {"active_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}});
-    run.say("trainer: round " + std::to_string(round + 1) + "/" + std::to_string(cfg.rounds) + ": " +
-            std::to_string(evaluations) + " evaluations, best F~ " + num(best_fitness) + ", active F~ " +
-            (std::isfinite(active_fitness) ? num(active_fitness) : std::string("none")));
-    if (best && best_fitness > active_fitness + cfg.margin) {
-      nlohmann::json prov{{"method", cfg.method}, {"seed", cfg.seed}, {"round", round}, {"evaluations", evaluations},
-                          {"model_fitness", best_fitness}, {"data", data_path}, {"data_rows", data.rows},
-                          {"data_fingerprint", std::to_string(dataset_fingerprint(data))}, {"model", model_path},
-                          {"fitness", {{"n_states", resolved.n_states}, {"horizon", resolved.horizon}, {"gamma", resolved.gamma},
-                                       {"seed", cfg.seed}, {"states", "train"}}},
-                          {"rules", cfg.rules}, {"mirrored", mirrored}, {"particles", cfg.particles}, {"complexity", encoding.complexity()},
-                          {"previous_version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)},
-                          {"previous_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}};
-      const std::string outcome = publish(*best, prov);
-      if (outcome == "live" || !link) active_fitness = best_fitness;
+    for (const auto& m : archive.members()) {
+      nlohmann::json version = nullptr;
+      for (const auto& pp : published_points) {
+        if (pp.complexity == m.complexity && pp.fitness == m.fitness) version = pp.version;
+      }
+      front_points.push_back({{"version", version}, {"complexity", m.complexity}, {"model_fitness", m.fitness}});
     }
+    summary["front_size"] = archive.size();
   }
   curve.close();
 
   // ---- 4. front and summary ----
+  // Points {version, complexity, model_fitness}: FPSRL what was published; FGPRL
+  // every member of the merged Pareto front (version null unless it was published).
   nlohmann::json front = nlohmann::json::array();
-  for (const auto& p : published) {
-    if (p.contains("model_fitness")) front.push_back({{"version", p["version"]}, {"complexity", p["complexity"]}, {"model_fitness", p["model_fitness"]}});
+  if (cfg.method == "fgprl") {
+    front = front_points;
+  } else {
+    for (const auto& p : published) {
+      if (p.contains("model_fitness")) front.push_back({{"version", p["version"]}, {"complexity", p["complexity"]}, {"model_fitness", p["model_fitness"]}});
+    }
   }
   std::ofstream(run.path("front.json")) << nlohmann::json{{"format", "fuzzyrl.front"}, {"format_version", 1}, {"plant", cfg.plant}, {"method", cfg.method}, {"points", front}}.dump(2) << "\n";
   summary["published"] = published;

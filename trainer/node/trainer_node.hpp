@@ -2,7 +2,8 @@
 // The trainer node (issue 9): learns policies from plant data and hot-swaps the
 // better ones into a running controller over DDS.
 //
-//   1. data: a data set file (--data), or recorded live: the node publishes the
+//   1. data: a data set file (--data; the only way for the IB, whose data must hold
+//      the full latent state), or recorded live (cart-pole): the node publishes the
 //      exploration policy (exploration.hpp) on fuzzyrl/policy, waits until the
 //      controller's status reports it active, then pairs observation k, the action
 //      answering k (computed by that policy version, not HOLD) and observation k + 1
@@ -10,15 +11,19 @@
 //      data.csv in the format of `fuzzyrl dataset` (plants/dataset/dataset.hpp).
 //   2. world model: train_world_model() on the data -> model.json.
 //   3. search: FPSRL (trainer/fpsrl) in rounds of PSO iterations, each round seeded
-//      with the best policy so far, scored by the model fitness F~ (trainer/fitness).
+//      with the best policy so far, scored by the model fitness F~ (trainer/fitness);
+//      or FGPRL (trainer/fgprl): one GP run per round (its own derived seed; FGPRL
+//      has no per-generation hook), the tuned fronts merged into one Pareto archive
+//      whose best member is the round's candidate.
 //      After each round, when the best candidate's F~ beats the active policy's F~
 //      by more than `margin`, it is published with the next version, and the node
 //      waits (bounded) for the controller's status to report that version active
 //      ("live") or rejected (with the controller's reason).
 //   4. the run folder: data.csv, model.json, policies/v<N>.json (the policy, with a
 //      compact provenance) and policies/v<N>.provenance.json (data, model, method,
-//      seed, evaluations, model fitness, outcome), curve.csv (learning curve),
-//      front.json (complexity vs model fitness of what was published),
+//      seed, evaluations, model fitness, complexity, outcome), curve.csv (learning
+//      curve), front.json (complexity vs model fitness: FPSRL of what was published,
+//      FGPRL of every member of the merged front, version null if not published),
 //      events.jsonl (one JSON object per event, for the demo and scripts),
 //      trainer.log (the human log) and summary.json.
 //
@@ -36,8 +41,8 @@ namespace fuzzyrl::trainer {
 
 struct TrainerNodeConfig {
   std::string plant = "cartpole";
-  std::string method = "fpsrl";  // "fpsrl" ("fgprl" when that method exists)
-  std::string data_path;         // either this ...
+  std::string method = "fpsrl";  // "fpsrl" or "fgprl"
+  std::string data_path;         // either this ... (the only way for the IB: its data must hold the full state)
   double record_seconds = 0.0;   // ... or record this long from the live topics
   std::string run_dir = "runs/trainer";
   int domain = 0;
@@ -54,6 +59,20 @@ struct TrainerNodeConfig {
   int iterations = 15;           // PSO iterations per round
   std::string topology = "ring"; // PSO neighbourhood: ring or star
   double search_seconds = 0.0;   // > 0: stop searching after this long
+  // FPSRL on the IB: the inputs of each rule base from a feature lists file
+  // (`fuzzyrl select-features --out`), the first `top` of each (0 = all).
+  std::string features_path;
+  int top = 0;
+  // FGPRL: `rounds` independent runs (seeds derived from `seed` and the round) of
+  // `population` x `generations` each (generation 0 included) plus the Gaussian local
+  // search and a PSO tuning of each front member (`tune_particles` x
+  // `tune_iterations`); the fronts are merged into one Pareto archive and its best
+  // member is the candidate after each round (fgprl.hpp has no per-generation hook).
+  int population = 40;
+  int generations = 8;
+  int tune_particles = 10;
+  int tune_iterations = 5;   // 0 = no tuning
+  int max_rules = 4;         // FGPRL rule slots per rule base
   // Model fitness.
   int n_states = 50;
   int horizon = 0;               // 0 = the paper's (cart-pole 500)

@@ -1,0 +1,195 @@
+// The trainer node offline (publish = false, no DDS) on tiny generated data sets:
+// FGPRL on the cart-pole and on the IB writes policies with provenance and a
+// front.json of every front member; the configuration refusals name the field.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "plants/dataset/dataset.hpp"
+#include "rt_controller/policy/policy.hpp"
+#include "rt_controller/policy/policy_json.hpp"
+#include "trainer/node/trainer_node.hpp"
+
+namespace fuzzyrl::trainer {
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return nlohmann::json::parse(s.str());
+}
+
+class TrainerNodeOffline : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fuzzyrl_trainer_node_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string make_data(const std::string& plant, int trajectories, int steps) {
+    plants::DatasetConfig dc;
+    dc.plant = plant;
+    dc.trajectories = trajectories;
+    dc.steps = steps;
+    dc.seed = 7;
+    dc.threads = 2;
+    const std::string path = (dir_ / (plant + "_data.csv")).string();
+    std::ofstream out(path);
+    plants::generate_dataset(dc, out);
+    return path;
+  }
+
+  // A tiny, seeded FGPRL budget.
+  TrainerNodeConfig tiny(const std::string& plant, const std::string& data) {
+    TrainerNodeConfig c;
+    c.plant = plant;
+    c.method = "fgprl";
+    c.data_path = data;
+    c.run_dir = (dir_ / "run").string();
+    c.publish = false;
+    c.margin = 0.0;
+    c.seed = 3;
+    c.model_epochs = 3;
+    c.model_patience = 2;
+    c.population = 8;
+    c.generations = 2;
+    c.rounds = 2;
+    c.tune_particles = 3;
+    c.tune_iterations = 1;
+    c.max_rules = 2;
+    c.n_states = 4;
+    c.horizon = 20;
+    c.threads = 2;
+    return c;
+  }
+
+  // At least one published fgprl policy with provenance, and a front of every member.
+  void check_run(const TrainerNodeConfig& c, const nlohmann::json& summary) {
+    const fs::path run(c.run_dir);
+    ASSERT_TRUE(summary["published"].is_array());
+    ASSERT_GE(summary["published"].size(), 1u) << summary.dump(2);
+    for (const auto& p : summary["published"]) {
+      EXPECT_EQ(p["method"], "fgprl");
+      EXPECT_EQ(p["outcome"], "offline");
+      const auto version = p["version"].get<std::uint64_t>();
+      const fs::path file = run / "policies" / ("v" + std::to_string(version) + ".json");
+      ASSERT_TRUE(fs::exists(file));
+      const policy::Policy pol = policy::read_policy_file(file.string());
+      EXPECT_EQ(pol.plant, c.plant);
+      EXPECT_EQ(pol.version, version);
+      const auto prov = read_json(run / "policies" / ("v" + std::to_string(version) + ".provenance.json"));
+      EXPECT_EQ(prov["method"], "fgprl");
+      for (const char* f : {"data", "model", "seed", "evaluations", "model_fitness", "complexity", "population", "generations"}) {
+        EXPECT_TRUE(prov.contains(f)) << f;
+      }
+      EXPECT_EQ(prov["complexity"].get<int>(), policy::complexity(pol));
+      EXPECT_TRUE(std::isfinite(prov["model_fitness"].get<double>()));
+    }
+    const auto front = read_json(run / "front.json");
+    EXPECT_EQ(front["format"], "fuzzyrl.front");
+    EXPECT_EQ(front["method"], "fgprl");
+    ASSERT_GE(front["points"].size(), 1u);
+    EXPECT_EQ(front["points"].size(), summary["front_size"].get<std::size_t>());
+    int prev_complexity = -1;
+    double prev_fitness = -INFINITY;
+    bool has_published = false;
+    for (const auto& pt : front["points"]) {
+      const int cx = pt["complexity"].get<int>();
+      const double f = pt["model_fitness"].get<double>();
+      EXPECT_GT(cx, prev_complexity);  // a Pareto front: complexity up, fitness up
+      EXPECT_GT(f, prev_fitness);
+      prev_complexity = cx;
+      prev_fitness = f;
+      has_published = has_published || !pt["version"].is_null();
+    }
+    EXPECT_TRUE(has_published);
+    // The last published one is the best member of the front.
+    EXPECT_DOUBLE_EQ(summary["published"].back()["model_fitness"].get<double>(), prev_fitness);
+    EXPECT_TRUE(fs::exists(run / "model.json"));
+    EXPECT_TRUE(fs::exists(run / "curve.csv"));
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(TrainerNodeOffline, FgprlOnCartpolePublishesTheBestFrontMember) {
+  const auto c = tiny("cartpole", make_data("cartpole", 6, 30));
+  const nlohmann::json summary = run_trainer(c, {});
+  check_run(c, summary);
+  EXPECT_EQ(summary["method"], "fgprl");
+  EXPECT_EQ(summary["rounds"].get<int>(), 2);
+}
+
+TEST_F(TrainerNodeOffline, FgprlOnIbFromADataFile) {
+  auto c = tiny("ib", make_data("ib", 4, 50));
+  c.horizon = 10;
+  const nlohmann::json summary = run_trainer(c, {});
+  check_run(c, summary);
+}
+
+TEST_F(TrainerNodeOffline, FpsrlOnIbWithAFeaturesFile) {
+  auto c = tiny("ib", make_data("ib", 4, 50));
+  c.method = "fpsrl";
+  c.features_path = (dir_ / "features.json").string();
+  std::ofstream(c.features_path) << R"({"format": "fuzzyrl.features", "format_version": 1, "plant": "ib",
+    "features": {"delta_v": ["h@0", "c@8"], "delta_g": ["c@11", "g@1"], "delta_h": ["g@13", "h@7"]}})";
+  c.top = 1;
+  c.rules = 2;
+  c.particles = 4;
+  c.iterations = 2;
+  c.horizon = 10;
+  const nlohmann::json summary = run_trainer(c, {});
+  ASSERT_GE(summary["published"].size(), 1u) << summary.dump(2);
+  for (const auto& p : summary["published"]) {
+    EXPECT_EQ(p["method"], "fpsrl");
+    EXPECT_EQ(p["complexity"].get<int>(), 99);  // the paper's IB layout: 2 rules, 1 feature per action
+  }
+  // A features file of another size for --top is refused before any training.
+  c.top = 3;
+  c.run_dir = (dir_ / "run2").string();
+  EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir_ / "run2" / "model.json"));
+}
+
+TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
+  auto c = tiny("cartpole", "unused.csv");
+  c.method = "nope";
+  EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
+  c = tiny("ib", "unused.csv");
+  c.method = "fpsrl";  // the IB's FPSRL layout needs feature lists
+  try {
+    run_trainer(c, {});
+    ADD_FAILURE() << "ib + fpsrl without features was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("features"), std::string::npos) << e.what();
+  }
+  c = tiny("ib", "");
+  c.record_seconds = 5;
+  c.publish = true;
+  try {
+    run_trainer(c, {});
+    ADD_FAILURE() << "ib + record was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("record"), std::string::npos) << e.what();
+  }
+  c = tiny("cartpole", "unused.csv");
+  c.population = 1;
+  EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fuzzyrl::trainer
