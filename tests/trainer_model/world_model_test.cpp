@@ -177,14 +177,26 @@ TEST(WorldModel, CartpoleRewardModesAndSupport) {
   double r[2];
   m.step(*w, 2, s.data(), a.data(), n.data(), r);
   for (int i = 0; i < 2; ++i) EXPECT_EQ(r[i], m.in_goal(n.data() + 4 * i) ? 0.0 : -1.0);
-  // Support: a far-out state is clipped back into the recorded ranges.
-  std::vector<double> far{0.0, 1e3, -1e3, 1e3}, nf(4);
+  // Support (default mode "absorb"): a state outside the recorded ranges stays
+  // where it is with reward -1, even one whose rho is in the goal band.
+  EXPECT_EQ(opt["support"]["mode"], "absorb");
+  std::vector<double> far{0.0, 1e3, 0.0, 1e3}, nf(4);
   double rf = 0;
   m.step(*w, 1, far.data(), a.data(), nf.data(), &rf);
+  EXPECT_EQ(nf, far);
+  EXPECT_EQ(rf, -1.0);
+  // Mode "clip" (files written before "mode" existed): clipped back into the ranges.
+  nlohmann::json clip = nlohmann::json::parse(world_model_to_json(m));
+  clip["options"]["support"].erase("mode");
+  const auto mc = parse_world_model(clip.dump(), "clip.json");
+  EXPECT_EQ(mc->options_json()["support"]["mode"], "clip");
+  mc->step(*w, 1, far.data(), a.data(), nf.data(), &rf);
   for (std::size_t k = 1; k < 4; ++k) {
     EXPECT_GE(nf[k], opt["support"]["lo"][k].get<double>());
     EXPECT_LE(nf[k], opt["support"]["hi"][k].get<double>());
   }
+  clip["options"]["support"]["mode"] = "wrap";
+  EXPECT_NE(error_of([&] { parse_world_model(clip.dump(), "m.json"); }).find("options.support.mode"), std::string::npos);
   // The paper's goal network and the gated form, on the same networks.
   const auto g = with_cartpole_reward(m, CartpoleReward::kGoalNetwork);
   const auto gg = with_cartpole_reward(m, CartpoleReward::kGoalGated);

@@ -86,11 +86,28 @@ class CartpoleWorkspace final : public ModelWorkspace {
   MlpWorkspace mlp;
 };
 
-// Clipping box of the predicted state (data support).
+// The data support of the model state: the box the training data covers (widened by
+// a margin). What a step does at its edge (`absorb`):
+//   true (the default for models trained now): a state outside the box is a failed
+//     rollout: it stays where it is with reward -1 for the rest of the horizon, and a
+//     prediction that leaves the box is not clipped (so it is absorbed next step).
+//     The networks are not trusted where they have seen no data, and a policy search
+//     cannot profit from what they predict there.
+//   false (files written before "mode" existed): predictions are clipped into the box.
+//     Measured in the demo (docs/notes/trainer.md): on narrow live-recorded data the
+//     clip itself is exploited (a clamped cart velocity is a speed limiter the real
+//     cart does not have): F~ -50.6 vs F -129.5 with clipping, -127.5 without.
 struct CartSupport {
-  bool clip = false;
+  bool clip = false;    // a box is recorded
+  bool absorb = false;  // its edge absorbs (else clips)
   std::array<double, 4> lo{};
   std::array<double, 4> hi{};
+  bool inside(const double* s) const {
+    for (std::size_t k = 1; k < 4; ++k) {
+      if (!(s[k] >= lo[k] && s[k] <= hi[k])) return false;
+    }
+    return true;
+  }
 };
 
 // The state-change networks come in one of two layouts: four networks of one output
@@ -163,7 +180,13 @@ class CartpoleModel final : public WorldModel {
       o[1] = s[1] + d[1];
       o[2] = s[2] + d[2];
       o[3] = s[3] + d[3];
-      if (support_.clip) {
+      if (support_.clip && support_.absorb && !support_.inside(s)) {
+        // Left the data earlier: absorbed, never in the goal again.
+        std::copy_n(s, 4, o);
+        rewards[i] = -1.0;
+        continue;
+      }
+      if (support_.clip && !support_.absorb) {
         // theta wraps (the data covers the whole circle); the others stay in support.
         for (std::size_t k = 1; k < 4; ++k) o[k] = std::clamp(o[k], support_.lo[k], support_.hi[k]);
       }
@@ -200,7 +223,9 @@ class CartpoleModel final : public WorldModel {
 
   nlohmann::json options_json() const override {
     nlohmann::json j{{"reward", cartpole_reward_name(reward_)}};
-    if (support_.clip) j["support"] = {{"lo", support_.lo}, {"hi", support_.hi}};
+    if (support_.clip) {
+      j["support"] = {{"lo", support_.lo}, {"hi", support_.hi}, {"mode", support_.absorb ? "absorb" : "clip"}};
+    }
     return j;
   }
 
@@ -235,6 +260,7 @@ CartpoleModel::Support cart_support(const plants::Dataset& d, const std::vector<
   CartpoleModel::Support sp;
   if (margin < 0 || rows.empty()) return sp;
   sp.clip = true;
+  sp.absorb = true;
   for (std::size_t k = 0; k < 4; ++k) {
     const int c = col(d, kCartState[k]);
     const int cn = col(d, std::string("next_") + kCartState[k]);
@@ -615,6 +641,13 @@ std::unique_ptr<WorldModel> parse_world_model(const std::string& text, const std
             if (!(support.lo[k] <= support.hi[k])) throw std::runtime_error(where + ": options.support: lo > hi");
           }
           support.clip = true;
+          // Files without "mode" predate it and clipped.
+          if (sp.contains("mode")) {
+            if (!sp["mode"].is_string() || (sp["mode"] != "absorb" && sp["mode"] != "clip")) {
+              throw std::runtime_error(where + ": options.support.mode: expected \"absorb\" or \"clip\"");
+            }
+            support.absorb = sp["mode"] == "absorb";
+          }
         }
       }
       // d_state (one joint network) or the paper's four networks.
