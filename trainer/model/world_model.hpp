@@ -15,9 +15,10 @@
 //   goal_network (the paper's choice): p_goal - 1.
 // Exact is the default because the goal network can be exploited by policy search
 // (it assigns high probability to states the data never visits; see
-// docs/notes/trainer.md). With "support" recorded (training does), the predicted
-// theta_dot, rho, rho_dot are clipped to the training data's ranges widened by a
-// margin, so a rollout cannot run off into regions the networks never saw.
+// docs/notes/trainer.md). With "support" recorded (training does: the training
+// data's ranges of theta_dot, rho, rho_dot widened by a margin), mode "absorb" (the
+// default) makes a state outside that box a failed rollout (it stays put with reward
+// -1), and mode "clip" (files without a mode) clips predictions into the box.
 //
 // IB (paper 3.2): the model state is the policy's 180-value window (index 6k + j,
 // j in v, g, h, p, c, f, lag k = 0..29). v, g, h follow the benchmark's exact rules
@@ -29,7 +30,7 @@
 // Model file: JSON {"format": "fuzzyrl.world_model", "format_version": 1, "plant",
 // "networks": {...}, "training": {...}, optional "options": {...}}; read back
 // bit-exactly. "options" (cart-pole: {"reward": "exact"|"goal_gated"|"goal_network",
-// "support": {"lo": [4], "hi": [4]}}) is optional: a file without it (written before
+// "support": {"lo": [4], "hi": [4], "mode": "absorb"|"clip"}}) is optional: a file without it (written before
 // it existed) loads with reward "exact" and no clipping; readers that predate it
 // ignore it.
 //
