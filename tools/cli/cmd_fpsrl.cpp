@@ -107,29 +107,13 @@ trainer::PolicyLayout make_layout(const Options& o, const policy::PlantSpec& spe
 }
 
 // Centres and widths from the data set's observed ranges; without --data the
-// plant's nominal observation ranges.
+// plant's nominal observation ranges (shared with the other search command).
 std::vector<trainer::ValueRange> input_ranges(const Options& o, const policy::PlantSpec& spec, std::string& source) {
-  if (!o.data.empty()) {
-    source = "data";
-    try {
-      return trainer::observed_input_ranges(plants::read_dataset(o.data), spec);
-    } catch (const std::exception& e) {
-      throw UserError(std::string("--data: ") + e.what());
-    }
+  try {
+    return trainer::search_input_ranges(o.data, spec, source);
+  } catch (const std::invalid_argument& e) {
+    throw UserError(e.what());
   }
-  source = "plant nominal ranges";
-  const auto plant = plants::make_plant(spec.name);
-  const auto& names = plant->observation_names();
-  const auto& ranges = plant->observation_ranges();
-  std::vector<trainer::ValueRange> out;
-  for (const std::string& input : spec.inputs) {
-    const std::string obs = trainer::observation_of_input(input);
-    std::size_t k = 0;
-    while (k < names.size() && names[k] != obs) ++k;
-    if (k == names.size()) throw UserError("no observation '" + obs + "' in plant '" + spec.name + "'");
-    out.push_back({ranges[k].low, ranges[k].high});
-  }
-  return out;
 }
 
 trainer::PolicyBatchFitness engine_fitness(trainer::FitnessEngine& engine) {

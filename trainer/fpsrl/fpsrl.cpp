@@ -1,6 +1,8 @@
 // FPSRL driver: decode, compile, score the swarm; data ranges; feature-list files.
 #include "trainer/fpsrl/fpsrl.hpp"
 
+#include "plants/plant.hpp"
+
 #include <algorithm>
 #include <fstream>
 #include <limits>
@@ -114,6 +116,31 @@ void write_feature_lists(const FeatureLists& lists, const std::string& path) {
   if (!out) throw std::runtime_error("cannot write the feature lists to '" + path + "'");
   out << j.dump(2) << '\n';
   if (!out) throw std::runtime_error("error while writing the feature lists to '" + path + "'");
+}
+
+std::vector<ValueRange> search_input_ranges(const std::string& data_path, const policy::PlantSpec& spec,
+                                            std::string& source) {
+  if (!data_path.empty()) {
+    source = "data";
+    try {
+      return observed_input_ranges(plants::read_dataset(data_path), spec);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string("--data: ") + e.what());
+    }
+  }
+  source = "plant nominal ranges";
+  const auto plant = plants::make_plant(spec.name);
+  const auto& names = plant->observation_names();
+  const auto& ranges = plant->observation_ranges();
+  std::vector<ValueRange> out;
+  for (const std::string& input : spec.inputs) {
+    const std::string obs = observation_of_input(input);
+    std::size_t k = 0;
+    while (k < names.size() && names[k] != obs) ++k;
+    if (k == names.size()) throw std::invalid_argument("no observation '" + obs + "' in plant '" + spec.name + "'");
+    out.push_back({ranges[k].low, ranges[k].high});
+  }
+  return out;
 }
 
 }  // namespace fuzzyrl::trainer

@@ -45,6 +45,13 @@ FpsrlResult run_fpsrl(const FlatEncoding& encoding, const policy::PlantSpec& spe
 // columns. Throws std::invalid_argument naming a missing column.
 std::vector<ValueRange> observed_input_ranges(const plants::Dataset& data, const policy::PlantSpec& spec);
 
+// The parameter ranges the FPSRL and FGPRL commands use: observed_input_ranges() of
+// the data set at `data_path`, or, when it is empty, the plant's nominal observation
+// ranges. `source` receives "data" or "plant nominal ranges". Throws
+// std::invalid_argument naming the file or the missing observation.
+std::vector<ValueRange> search_input_ranges(const std::string& data_path, const policy::PlantSpec& spec,
+                                            std::string& source);
+
 // Ordered feature lists per action, as written by `fuzzyrl select-features --out`:
 // {"format": "fuzzyrl.features", "format_version": 1, "plant": "ib",
 //  "features": {"delta_v": ["f@0", ...], "delta_g": [...], "delta_h": [...]}}.
