@@ -87,14 +87,10 @@ std::unique_ptr<trainer::FitnessEngine> make_engine(const Options& o, bool real)
 
 std::string data_of_model(const std::string& model_path, const std::string& plant) {
   try {
-    const auto model = trainer::load_world_model(model_path, plant);
-    if (model->training.contains("data") && model->training["data"].is_string()) {
-      return model->training["data"].get<std::string>();
-    }
+    return trainer::model_training_data(model_path, plant);
   } catch (const std::exception& e) {
     throw UserError(std::string("--model: ") + e.what());
   }
-  return "";
 }
 
 void run(Options o) {

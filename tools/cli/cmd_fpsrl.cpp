@@ -188,14 +188,10 @@ std::unique_ptr<trainer::FitnessEngine> engine_for(const Options& o, bool real) 
 // Without --data, the data set the model was trained on (its file records the path).
 std::string data_of_model(const std::string& model_path, const std::string& plant) {
   try {
-    const auto model = trainer::load_world_model(model_path, plant);
-    if (model->training.contains("data") && model->training["data"].is_string()) {
-      return model->training["data"].get<std::string>();
-    }
+    return trainer::model_training_data(model_path, plant);
   } catch (const std::exception& e) {
     throw UserError(std::string("--model: ") + e.what());
   }
-  return "";
 }
 
 void run(Options o) {

@@ -2,6 +2,7 @@
 #include "trainer/fpsrl/fpsrl.hpp"
 
 #include "plants/plant.hpp"
+#include "trainer/model/world_model.hpp"
 
 #include <algorithm>
 #include <fstream>
@@ -141,6 +142,12 @@ std::vector<ValueRange> search_input_ranges(const std::string& data_path, const 
     out.push_back({ranges[k].low, ranges[k].high});
   }
   return out;
+}
+
+std::string model_training_data(const std::string& model_path, const std::string& plant) {
+  const auto model = load_world_model(model_path, plant);
+  const nlohmann::json& data = model->training.contains("data") ? model->training["data"] : nlohmann::json();
+  return data.is_string() ? data.get<std::string>() : std::string();
 }
 
 }  // namespace fuzzyrl::trainer

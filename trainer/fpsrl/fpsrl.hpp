@@ -52,6 +52,11 @@ std::vector<ValueRange> observed_input_ranges(const plants::Dataset& data, const
 std::vector<ValueRange> search_input_ranges(const std::string& data_path, const policy::PlantSpec& spec,
                                             std::string& source);
 
+// The data set a model file was trained on, as its "training" record names it; "" when
+// the record names none. Throws std::runtime_error for an unreadable model file or
+// one for another plant (load_world_model()).
+std::string model_training_data(const std::string& model_path, const std::string& plant);
+
 // Ordered feature lists per action, as written by `fuzzyrl select-features --out`:
 // {"format": "fuzzyrl.features", "format_version": 1, "plant": "ib",
 //  "features": {"delta_v": ["f@0", ...], "delta_g": [...], "delta_h": [...]}}.
