@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -165,6 +167,59 @@ TEST_F(TrainerNodeOffline, FpsrlOnIbWithAFeaturesFile) {
   EXPECT_FALSE(fs::exists(dir_ / "run2" / "model.json"));
 }
 
+TEST_F(TrainerNodeOffline, FgprlOnIbFromResetStarts) {
+  // 8 trajectories: 4 reset starts for training and 4 disjoint ones for testing.
+  auto c = tiny("ib", make_data("ib", 8, 40));
+  c.horizon = 10;
+  c.ib_starts = "reset";
+  const nlohmann::json summary = run_trainer(c, {});
+  check_run(c, summary);
+  const auto version = summary["published"].back()["version"].get<std::uint64_t>();
+  const auto prov = read_json(fs::path(c.run_dir) / "policies" / ("v" + std::to_string(version) + ".provenance.json"));
+  EXPECT_EQ(prov["fitness"]["ib_starts"], "reset");
+  // Too few trajectories for the asked start states: refused with the count.
+  c.n_states = 5;
+  c.run_dir = (dir_ / "run2").string();
+  try {
+    run_trainer(c, {});
+    ADD_FAILURE() << "5 reset starts from 8 trajectories were accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("trajectories"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(TrainerNodeOffline, FpsrlLineagesTakeTheRoundsInTurn) {
+  auto c = tiny("cartpole", make_data("cartpole", 6, 30));
+  c.method = "fpsrl";
+  c.rules = 2;
+  c.particles = 4;
+  c.iterations = 2;
+  c.rounds = 5;
+  c.lineages = 2;
+  const nlohmann::json summary = run_trainer(c, {});
+  std::ifstream events(fs::path(c.run_dir) / "events.jsonl");
+  std::vector<int> lineage;
+  std::vector<double> best, round_best;
+  for (std::string line; std::getline(events, line);) {
+    const auto e = nlohmann::json::parse(line);
+    if (e["event"] != "search") continue;
+    lineage.push_back(e["lineage"].get<int>());
+    best.push_back(e["best_model_fitness"].get<double>());
+    round_best.push_back(e["round_model_fitness"].get<double>());
+  }
+  EXPECT_EQ(lineage, (std::vector<int>{0, 1, 0, 1, 0}));
+  for (std::size_t i = 0; i < best.size(); ++i) {
+    // The overall best is the best round so far, of whichever lineage.
+    EXPECT_DOUBLE_EQ(best[i], *std::max_element(round_best.begin(), round_best.begin() + static_cast<std::ptrdiff_t>(i) + 1));
+    // A lineage never gets worse: it continues from its own best.
+    if (i >= 2) EXPECT_GE(round_best[i], round_best[i - 2]);
+  }
+  ASSERT_GE(summary["published"].size(), 1u);
+  const auto version = summary["published"].back()["version"].get<std::uint64_t>();
+  const auto prov = read_json(fs::path(c.run_dir) / "policies" / ("v" + std::to_string(version) + ".provenance.json"));
+  EXPECT_EQ(prov["lineages"].get<int>(), 2);
+}
+
 TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
   auto c = tiny("cartpole", "unused.csv");
   c.method = "nope";
@@ -188,6 +243,12 @@ TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
   }
   c = tiny("cartpole", "unused.csv");
   c.population = 1;
+  EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
+  c = tiny("cartpole", "unused.csv");
+  c.lineages = 0;
+  EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
+  c = tiny("ib", "unused.csv");
+  c.ib_starts = "start";
   EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
 }
 

@@ -204,6 +204,39 @@ TEST(Fitness, TrainAndTestStatesDiffer) {
   EXPECT_THROW(ib_start_rows(ib_data(), 1000, 1, false), std::runtime_error);
 }
 
+TEST(Fitness, IbResetStartsAreTrajectoryBeginnings) {
+  plants::DatasetConfig c;
+  c.plant = "ib";
+  c.trajectories = 8;
+  c.steps = 40;
+  c.setpoints = {30, 80};
+  c.per_setpoint = 4;
+  std::stringstream csv;
+  plants::generate_dataset(c, csv);
+  const plants::Dataset d = plants::read_dataset(csv, "ib_starts.csv");
+  const int step = d.column("step");
+  EXPECT_EQ(ib_start_rows(d, 10, 3, false), ib_start_rows(d, 10, 3, false, "window"));
+
+  const auto tr = ib_start_rows(d, 4, 3, false, "reset");
+  const auto te = ib_start_rows(d, 4, 3, true, "reset");
+  ASSERT_EQ(tr.size(), 4U);
+  std::set<std::size_t> train(tr.begin(), tr.end());
+  EXPECT_EQ(train.size(), 4U);
+  for (std::size_t r : tr) EXPECT_EQ(d.at(r, step), 0.0) << "row " << r;
+  for (std::size_t r : te) {
+    EXPECT_EQ(d.at(r, step), 0.0) << "row " << r;
+    EXPECT_EQ(train.count(r), 0U) << "row " << r << " is in both sets";
+  }
+  // Mixed: the reset half first (3 of 5), then rows with a full window.
+  const auto mixed = ib_start_rows(d, 5, 3, false, "mixed");
+  ASSERT_EQ(mixed.size(), 5U);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(d.at(mixed[i], step), 0.0);
+  for (std::size_t i = 3; i < 5; ++i) EXPECT_GE(d.at(mixed[i], step), 29.0);
+
+  EXPECT_THROW(ib_start_rows(d, 5, 3, false, "reset"), std::runtime_error);  // 8 trajectories < 2 x 5
+  EXPECT_THROW(ib_start_rows(d, 2, 3, false, "resets"), std::invalid_argument);
+}
+
 TEST(Fitness, NoAllocationInTheRolloutLoop) {
   const auto model = random_model("cartpole");
   const auto pols = random_policies(policy::cartpole_spec(), 3);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <numbers>
 #include <string>
+#include <vector>
 
 namespace fuzzyrl::trainer {
 namespace {
@@ -105,6 +106,57 @@ TEST(PsoTest, SameSeedSameRunDifferentSeedDifferentRun) {
   config.seed = 43;
   const PsoResult c = pso_maximize(bounds, rastrigin(5), config);
   EXPECT_NE(a.best_position, c.best_position);
+}
+
+TEST(PsoTest, AKeptSwarmContinuesBitForBit) {
+  PsoConfig config;
+  config.particles = 12;
+  config.seed = 5;
+  config.max_iterations = 30;
+  const PsoResult whole = pso_maximize(box(6, -5.0, 5.0), rastrigin(6), config);
+  // The same 30 iterations as calls of 10, 5 and 15 through one kept swarm.
+  PsoSwarmState state;
+  EXPECT_TRUE(state.empty());
+  std::vector<double> curve;
+  PsoResult part;
+  for (const std::size_t k : {10u, 5u, 15u}) {
+    config.max_iterations = k;
+    if (!state.empty()) config.seed = 99;  // ignored once the swarm exists
+    part = pso_maximize(box(6, -5.0, 5.0), rastrigin(6), config, {}, &state);
+    EXPECT_EQ(part.evaluations, 12u * k);
+    for (const PsoCurvePoint& p : part.curve) curve.push_back(p.best);
+  }
+  EXPECT_EQ(state.iterations(), 30u);
+  ASSERT_EQ(curve.size(), whole.curve.size());
+  for (std::size_t i = 0; i < curve.size(); ++i) EXPECT_EQ(curve[i], whole.curve[i].best) << "iteration " << i + 1;
+  EXPECT_EQ(part.best_position, whole.best_position);
+  EXPECT_EQ(part.best_fitness, whole.best_fitness);
+
+  // A swarm of another size is refused.
+  config.particles = 13;
+  EXPECT_THROW(pso_maximize(box(6, -5.0, 5.0), rastrigin(6), config, {}, &state), std::invalid_argument);
+}
+
+TEST(PsoTest, RescoreJudgesTheKeptBestsOnTheNewObjective) {
+  PsoConfig config;
+  config.particles = 10;
+  config.max_iterations = 40;
+  PsoSwarmState state;
+  const PsoResult first = pso_maximize(box(3, -5.0, 5.0), sphere(3, 2.0), config, {}, &state);
+  EXPECT_GT(first.best_fitness, -0.5);
+  // The optimum moves: without a rescore the stale best (near 0 on the old objective)
+  // would be kept; with it, the best is a value of the new objective.
+  state.rescore();
+  config.max_iterations = 1;
+  const PsoResult second = pso_maximize(box(3, -5.0, 5.0), sphere(3, -2.0), config, {}, &state);
+  EXPECT_EQ(second.evaluations, 20u);  // the rescore plus one iteration
+  double best_new = -1e300;
+  for (const double xd : second.best_position) EXPECT_LE(xd, 5.0);
+  std::vector<double> f(1);
+  sphere(3, -2.0)(second.best_position, f);
+  best_new = f[0];
+  EXPECT_EQ(second.best_fitness, best_new);
+  EXPECT_LT(second.best_fitness, -5.0);  // all bests sit near +2, far from the new optimum at -2
 }
 
 TEST(PsoTest, EveryEvaluatedPositionIsInsideTheBox) {

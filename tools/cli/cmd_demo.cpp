@@ -72,6 +72,11 @@ struct DemoOptions {
   // full runs each, ranges overlapping (docs/notes/node.md).
   int aggregate_every = 2;
   int states = 0;  // model-fitness start states of the trainer (0: the plan's)
+  // IB: the trainer's model-fitness start rows. Every live episode starts from the
+  // benchmark's reset state, so the fitness starts there too: from the paper's window
+  // starts the learned policies beat the hold on those states and lose to it from the
+  // reset state (docs/notes/node.md).
+  std::string ib_starts = "reset";
 };
 
 // Sizes of one demo run.
@@ -80,11 +85,13 @@ struct DemoPlan {
   double period = 0.02;  // plant step period in wall seconds
   int episode_steps = 300;
   double record_s = 120;
-  // 4 rules in mirrored pairs (the trainer's default): 19 parameters. The budgets
+  // 6 rules in mirrored pairs: 28 parameters. At the 100,000 evaluations they
+  // swing up more start states than 4 rules (19 parameters), which stall earlier
+  // (docs/notes/node.md); at the quick plan's 10,000, 4 rules are as good. The budgets
   // follow the fitness engine's speed (docs/notes/trainer.md): about 1 ms of CPU per
-  // evaluation at 50 states x 300 steps, so the 100,000 evaluations take about
-  // two minutes on two cores. Each round restarts the swarm around the best so far.
-  int rules = 4, particles = 100, rounds = 10, iterations = 100, states = 50, horizon = 300;
+  // evaluation at 50 states x 300 steps, so 100,000 evaluations take about two minutes
+  // on two cores. The rounds are publish checks of one continuing swarm.
+  int rules = 6, particles = 100, rounds = 10, iterations = 100, states = 50, horizon = 300;
   int model_epochs = 0, model_patience = 0;
   std::string topology = "ring";
   double search_s = 240;
@@ -104,14 +111,16 @@ DemoPlan ib_plan(bool quick) {
   p.episode_steps = 100;
   p.states = 50;
   p.horizon = 100;
-  p.population = 40;
-  p.generations = 8;
-  p.rounds = 4;
+  // About 30 s of search on two cores (docs/notes/node.md).
+  p.population = 80;
+  p.generations = 10;
+  p.rounds = 6;
   p.search_s = 300;
   p.watch_episodes = 5;
   p.deadline_s = 570;
   if (quick) {
-    p.data_per_setpoint = 3;
+    // 40 trajectories: the reset start states of 2 x 20 disjoint train and test sets.
+    p.data_per_setpoint = 4;
     p.data_steps = 300;
     p.population = 20;
     p.generations = 4;
@@ -441,7 +450,7 @@ void run_demo(const DemoOptions& o) {
                                  "--discovery-timeout", "30", "--json"};
   if (ib) {
     targs.insert(targs.end(), {"--data", ib_data.string(), "--population", std::to_string(plan.population),
-                               "--generations", std::to_string(plan.generations)});
+                               "--generations", std::to_string(plan.generations), "--ib-starts", o.ib_starts});
   } else {
     targs.insert(targs.end(), {"--record", std::to_string(plan.record_s), "--rules", std::to_string(plan.rules),
                                "--particles", std::to_string(plan.particles), "--iterations",
@@ -709,6 +718,11 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
                   "start states of the trainer's model fitness (0: the plan's: 50, quick 30 on the cart-pole and 20 on the IB)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  cmd->add_option("--ib-starts", o->ib_starts,
+                  "IB: the trainer's fitness start states: window (the paper's), reset (the benchmark's reset state, "
+                  "where every live episode starts) or mixed (half each)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"window", "reset", "mixed"}));
   cmd->add_option("--live-episodes", o->live_episodes,
                   "trainer live selection: reinstate an earlier version that ran better live, judged over this many "
                   "episodes each (0: off)")

@@ -49,6 +49,7 @@ void run(Options o) {
     nlohmann::json j{{"fitness", r.fitness},  {"penalty", -r.fitness}, {"success_rate", r.success_rate},
                      {"states", res.n_states}, {"set", o.setup.states}, {"horizon", res.horizon},
                      {"gamma", res.gamma},     {"source", o.setup.real ? "real" : "model"}};
+    if (o.setup.plant == "ib") j["ib_starts"] = o.setup.ib_starts;
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("%s on %s (%s states, %d, T = %d, gamma = %g): F = %.6g, penalty %.6g, success %.1f%%\n",
@@ -66,6 +67,8 @@ const Registrar kRegistrar{"evaluate", [](CLI::App& app) {
   cmd->add_flag("--real", o->setup.real, "Rollouts through the real plant library");
   cmd->add_option("--states", o->setup.states, "Start-state set: train or test (default train)");
   cmd->add_option("--data", o->setup.data_path, "Data set CSV (IB start states)");
+  cmd->add_option("--ib-starts", o->setup.ib_starts,
+                  "IB start rows: window (default, the paper's), reset (each trajectory's first row) or mixed (half each)");
   cmd->add_option("--horizon", o->setup.horizon, "Steps T (default: cart-pole 500, IB 100)");
   cmd->add_option("--gamma", o->setup.gamma, "Discount (default: cart-pole 0.994, IB 0.97)");
   cmd->add_option("--n-states", o->setup.n_states, "Number of start states (default 100)");

@@ -53,11 +53,20 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
   cmd->add_option("--tune-iterations", c.tune_iterations, "FGPRL: PSO iterations tuning each front member (0: none)")->capture_default_str();
   cmd->add_option("--particles", c.particles, "PSO particles")->capture_default_str();
   cmd->add_option("--rounds", c.rounds, "search rounds (a publish check after each; FGPRL: one GP run each)")->capture_default_str();
+  cmd->add_option("--lineages", c.lineages,
+                  "FPSRL: independent swarm lineages taking the rounds in turn, each round continuing its lineage's "
+                  "best (1: every round continues the overall best)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--iterations", c.iterations, "PSO iterations per round")->capture_default_str();
   cmd->add_option("--topology", c.topology, "PSO neighbourhood: ring or star")->capture_default_str();
   cmd->add_option("--search-seconds", c.search_seconds, "wall-time bound of the search (0: none)")->capture_default_str();
   cmd->add_option("--states", c.n_states, "start states of the model fitness")->capture_default_str();
   cmd->add_option("--horizon", c.horizon, "rollout horizon of the model fitness (0: paper's)")->capture_default_str();
+  cmd->add_option("--ib-starts", c.ib_starts,
+                  "IB start states of the model fitness: window (the paper's: rows with a full 30-step history), "
+                  "reset (each trajectory's first row, the benchmark's reset state) or mixed (half each)")
+      ->capture_default_str();
   cmd->add_option("--threads", c.threads, "fitness/model threads (0: all cores)")->capture_default_str();
   cmd->add_option("--model-epochs", c.model_epochs, "world model epochs (0: default)")->capture_default_str();
   cmd->add_option("--model-patience", c.model_patience, "world model early-stopping patience (0: default)")->capture_default_str();

@@ -92,7 +92,7 @@ Starts make_starts(const FitnessSetup& setup, const ResolvedSetup& r, bool need_
   if (setup.data_path.empty()) throw std::invalid_argument("IB start states come from a data set: give its path (--data)");
   const plants::Dataset data = plants::read_dataset(setup.data_path);
   check_dataset(data, "ib", setup.data_path);
-  const std::vector<std::size_t> rows = ib_start_rows(data, r.n_states, setup.seed, test);
+  const std::vector<std::size_t> rows = ib_start_rows(data, r.n_states, setup.seed, test, setup.ib_starts);
   const std::vector<TrajectoryRange> trajs = trajectories(data);
   std::vector<std::size_t> begin_of(data.rows);
   for (const TrajectoryRange& t : trajs) std::fill(begin_of.begin() + static_cast<std::ptrdiff_t>(t.begin), begin_of.begin() + static_cast<std::ptrdiff_t>(t.end), t.begin);
@@ -338,14 +338,14 @@ std::vector<double> cartpole_start_states(int n, std::uint64_t seed, bool test) 
   return s;
 }
 
-std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::uint64_t seed, bool test) {
-  std::vector<std::size_t> eligible;
-  for (const TrajectoryRange& t : trajectories(data)) {
-    for (std::size_t r = t.begin + kIbHistory - 1; r < t.end; ++r) eligible.push_back(r);
-  }
+namespace {
+
+// n disjoint rows for train and n for test from `eligible` by a seeded partial shuffle.
+std::vector<std::size_t> pick_disjoint(std::vector<std::size_t> eligible, int n, std::uint64_t seed, bool test,
+                                       const char* what) {
   const auto need = 2 * static_cast<std::size_t>(n);
   if (eligible.size() < need) {
-    throw std::runtime_error("data set has " + std::to_string(eligible.size()) + " rows with a full 30-step history; " +
+    throw std::runtime_error("data set has " + std::to_string(eligible.size()) + " " + what + "; " +
                              std::to_string(need) + " are needed for disjoint train and test start states");
   }
   std::mt19937_64 rng(splitmix(seed ^ 0x6962737461727473ULL));
@@ -356,6 +356,28 @@ std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::
   }
   const std::size_t off = test ? static_cast<std::size_t>(n) : 0;
   return {eligible.begin() + static_cast<std::ptrdiff_t>(off), eligible.begin() + static_cast<std::ptrdiff_t>(off + static_cast<std::size_t>(n))};
+}
+
+}  // namespace
+
+std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::uint64_t seed, bool test,
+                                       const std::string& starts) {
+  if (starts != "window" && starts != "reset" && starts != "mixed") {
+    throw std::invalid_argument("ib_starts: '" + starts + "' is not one of window, reset, mixed");
+  }
+  std::vector<std::size_t> windowed, resets;
+  for (const TrajectoryRange& t : trajectories(data)) {
+    if (t.end > t.begin) resets.push_back(t.begin);
+    for (std::size_t r = t.begin + kIbHistory - 1; r < t.end; ++r) windowed.push_back(r);
+  }
+  if (starts == "window") return pick_disjoint(std::move(windowed), n, seed, test, "rows with a full 30-step history");
+  if (starts == "reset") return pick_disjoint(std::move(resets), n, seed, test, "trajectories (reset start states)");
+  const int n_reset = (n + 1) / 2;
+  std::vector<std::size_t> rows = pick_disjoint(std::move(resets), n_reset, seed, test, "trajectories (reset start states)");
+  const std::vector<std::size_t> rest =
+      pick_disjoint(std::move(windowed), n - n_reset, seed, test, "rows with a full 30-step history");
+  rows.insert(rows.end(), rest.begin(), rest.end());
+  return rows;
 }
 
 // ---------------------------------------------------------------------------

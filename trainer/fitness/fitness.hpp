@@ -51,6 +51,12 @@ struct FitnessSetup {
   bool real = false;            // true: the real plant library (model_path ignored)
   std::string data_path;        // IB: start states (and their full state for --real)
   std::string states = "train"; // or "test"
+  // IB start rows: "window" (the paper's: rows with a full 30-step history), "reset"
+  // (the first row of each trajectory: the benchmark's reset state, its window padded
+  // with it exactly as the controller pads a new episode), or "mixed" (half each,
+  // the reset half first). A live episode starts from the reset state, which
+  // "window" never shows the search.
+  std::string ib_starts = "window";
   int horizon = 0;              // 0 => paper default
   double gamma = 0;             // 0 => paper default
   int n_states = 100;
@@ -91,8 +97,12 @@ std::unique_ptr<FitnessEngine> make_model_fitness_engine(const FitnessSetup& set
 // Cart-pole: n x 4 (theta, theta_dot, rho, rho_dot), row-major.
 std::vector<double> cartpole_start_states(int n, std::uint64_t seed, bool test);
 
-// IB: the chosen data-set rows (n for "train" or "test", see above).
-std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::uint64_t seed, bool test);
+// IB: the chosen data-set rows (n for "train" or "test", see above); `starts` is
+// FitnessSetup::ib_starts. Throws std::runtime_error when the data set has too few
+// rows of the kind for disjoint train and test sets, std::invalid_argument for an
+// unknown kind.
+std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::uint64_t seed, bool test,
+                                       const std::string& starts = "window");
 
 // ---------------------------------------------------------------------------
 // PSO-P: open-loop action sequences on the model, no policy.

@@ -15,7 +15,7 @@
 namespace fuzzyrl::trainer {
 
 FpsrlResult run_fpsrl(const FlatEncoding& encoding, const policy::PlantSpec& spec, const PolicyBatchFitness& fitness,
-                      const PsoConfig& pso, std::span<const double> initial) {
+                      const PsoConfig& pso, std::span<const double> initial, PsoSwarmState* state) {
   const std::size_t dim = encoding.dimension();
   std::vector<policy::CompiledPolicy> compiled;
   std::vector<const policy::CompiledPolicy*> pointers;
@@ -31,7 +31,7 @@ FpsrlResult run_fpsrl(const FlatEncoding& encoding, const policy::PlantSpec& spe
     fitness(pointers, out);
   };
   FpsrlResult result;
-  result.search = pso_maximize(encoding.bounds(), batch, pso, initial);
+  result.search = pso_maximize(encoding.bounds(), batch, pso, initial, state);
   result.policy = encoding.decode(result.search.best_position);
   result.fitness = result.search.best_fitness;
   return result;

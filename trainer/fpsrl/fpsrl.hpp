@@ -36,9 +36,10 @@ struct FpsrlResult {
 };
 
 // Runs the swarm over `encoding.bounds()`. `initial` (optional, k x dimension) seeds
-// the first particles (e.g. a known policy via encoding.encode()).
+// the first particles (e.g. a known policy via encoding.encode()). With `state`, the
+// swarm continues from (and stays in) it across calls (pso_maximize()).
 FpsrlResult run_fpsrl(const FlatEncoding& encoding, const policy::PlantSpec& spec, const PolicyBatchFitness& fitness,
-                      const PsoConfig& pso, std::span<const double> initial = {});
+                      const PsoConfig& pso, std::span<const double> initial = {}, PsoSwarmState* state = nullptr);
 
 // Observed range of every spec input in a data set: input "v@7" (IB) takes the range
 // of column "v", cart-pole inputs their own columns; over all rows of the observation

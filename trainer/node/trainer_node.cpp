@@ -360,6 +360,10 @@ void check_config(const TrainerNodeConfig& c) {
   if (c.iterations < 1) throw std::invalid_argument("iterations must be >= 1");
   parse_topology(c.topology);  // throws std::invalid_argument naming it
   if (c.n_states < 1) throw std::invalid_argument("n_states must be >= 1");
+  if (c.lineages < 1) throw std::invalid_argument("lineages must be >= 1");
+  if (c.ib_starts != "window" && c.ib_starts != "reset" && c.ib_starts != "mixed") {
+    throw std::invalid_argument("ib_starts: '" + c.ib_starts + "' is not one of window, reset, mixed");
+  }
   if (c.domain < 0 || c.domain > 232) throw std::invalid_argument("domain must be in 0..232, got " + std::to_string(c.domain));
 }
 
@@ -546,7 +550,10 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   fs_setup.horizon = cfg.horizon;
   fs_setup.seed = cfg.seed;
   fs_setup.threads = cfg.threads;
-  if (cfg.plant == "ib") fs_setup.data_path = data_path;  // the IB's start states
+  if (cfg.plant == "ib") {
+    fs_setup.data_path = data_path;  // the IB's start states
+    fs_setup.ib_starts = cfg.ib_starts;
+  }
   auto engine = make_model_fitness_engine(fs_setup, model);
   const ResolvedSetup resolved = resolve(fs_setup);
   auto model_fitness = [&](const policy::Policy& p) {
@@ -576,11 +583,13 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   // What every published search result records, whatever the method: the round, the
   // budget so far, data, model, fitness set-up and the policy it replaces.
   auto search_provenance = [&](int round) {
+    nlohmann::json fitness{{"n_states", resolved.n_states}, {"horizon", resolved.horizon}, {"gamma", resolved.gamma},
+                           {"seed", cfg.seed}, {"states", "train"}};
+    if (cfg.plant == "ib") fitness["ib_starts"] = cfg.ib_starts;
     return nlohmann::json{{"method", cfg.method}, {"seed", cfg.seed}, {"round", round}, {"evaluations", evaluations},
                           {"model_fitness", best_fitness}, {"data", data_path}, {"data_rows", data.rows},
                           {"data_fingerprint", std::to_string(dataset_fingerprint(data))}, {"model", model_path},
-                          {"fitness", {{"n_states", resolved.n_states}, {"horizon", resolved.horizon}, {"gamma", resolved.gamma},
-                                       {"seed", cfg.seed}, {"states", "train"}}},
+                          {"fitness", fitness},
                           {"previous_version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)},
                           {"previous_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}};
   };
@@ -644,6 +653,10 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   // observation box) become the data set, the world model is retrained on it, and the
   // best and the active policy are scored again on the new model.
   nlohmann::json aggregations = nlohmann::json::array();
+  // FPSRL: each lineage's best so far (a round continues its lineage from there).
+  std::vector<std::optional<policy::Policy>> lineage_best(static_cast<std::size_t>(cfg.lineages));
+  std::vector<double> lineage_fitness(static_cast<std::size_t>(cfg.lineages), -std::numeric_limits<double>::infinity());
+  std::vector<PsoSwarmState> lineage_swarm(static_cast<std::size_t>(cfg.lineages));  // each lineage's one swarm
   auto maybe_aggregate = [&](int round) {
     if (!link || cfg.aggregate_every <= 0 || !explore_version || (round + 1) % cfg.aggregate_every != 0 || g_stop) return;
     std::map<std::uint64_t, ObsRecord> obs;
@@ -669,6 +682,16 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     engine = make_model_fitness_engine(fs_setup, model);
     const double old_best = best_fitness;
     if (best) best_fitness = model_fitness(*best);
+    // On the new model another lineage's best may lead.
+    for (std::size_t l = 0; l < lineage_best.size(); ++l) {
+      lineage_swarm[l].rescore();  // its personal bests were scored on the old model
+      if (!lineage_best[l]) continue;
+      lineage_fitness[l] = model_fitness(*lineage_best[l]);
+      if (lineage_fitness[l] > best_fitness) {
+        best_fitness = lineage_fitness[l];
+        best = lineage_best[l];
+      }
+    }
     if (active && !exploration_versions.count(origin_of(active->version))) active_fitness = model_fitness(*active);
     aggregations.push_back({{"round", round + 1}, {"rows", rows}, {"trajectories", trajs}, {"data", path},
                             {"model", model_path}, {"model_seconds", run.elapsed() - t0},
@@ -689,20 +712,21 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     run.event("phase", {{"phase", "search"}, {"dimension", encoding.dimension()}, {"complexity", encoding.complexity()}});
     run.say("trainer: FPSRL, " + std::to_string(cfg.rules) + (mirrored ? " mirrored" : "") + " rules (complexity " + std::to_string(encoding.complexity()) +
             ", " + std::to_string(encoding.dimension()) + " parameters), " + std::to_string(cfg.particles) +
-            " particles, " + std::to_string(cfg.rounds) + " rounds of " + std::to_string(cfg.iterations) +
-            " iterations; F~ over " + std::to_string(resolved.n_states) + " start states, horizon " +
+            " particles, " + std::to_string(cfg.rounds) + " rounds of " + std::to_string(cfg.iterations) + " iterations" +
+            (cfg.lineages > 1 ? " in " + std::to_string(cfg.lineages) + " lineages" : std::string()) + "; F~ over " + std::to_string(resolved.n_states) + " start states, horizon " +
             std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
     for (int round = 0; round < cfg.rounds && !g_stop; ++round) {
       if (cfg.search_seconds > 0 && run.elapsed() - t_search >= cfg.search_seconds) break;
+      const auto lin = static_cast<std::size_t>(round % cfg.lineages);
       PsoConfig pso;
       pso.particles = static_cast<std::size_t>(cfg.particles);
       pso.max_iterations = static_cast<std::size_t>(cfg.iterations);
       pso.topology = parse_topology(cfg.topology);
       pso.seed = cfg.seed * 1000 + static_cast<std::uint64_t>(round);
       if (cfg.search_seconds > 0) pso.max_seconds = std::max(1.0, cfg.search_seconds - (run.elapsed() - t_search));
-      std::vector<double> initial;
-      if (best) initial = encoding.encode(*best);
-      const FpsrlResult r = run_fpsrl(encoding, spec, batch, pso, initial);
+      // The lineage's swarm goes on where its last round stopped (its first round
+      // starts a fresh swarm from this round's seed).
+      const FpsrlResult r = run_fpsrl(encoding, spec, batch, pso, {}, &lineage_swarm[lin]);
       for (const auto& pt : r.search.curve) {
         curve << round << "," << pt.iteration << "," << (evaluations + pt.evaluations) << ","
               << num(t_search + pt.seconds) << "," << num(std::max(pt.best, best_fitness)) << "," << num(pt.mean) << "\n";
@@ -710,20 +734,27 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
       curve.flush();
       evaluations += r.search.evaluations;
       ++rounds_done;
+      if (r.fitness > lineage_fitness[lin]) {
+        lineage_fitness[lin] = r.fitness;
+        lineage_best[lin] = r.policy;
+      }
       if (r.fitness > best_fitness) {
         best_fitness = r.fitness;
         best = r.policy;
       }
-      run.event("search", {{"round", round}, {"evaluations", evaluations}, {"best_model_fitness", best_fitness},
+      run.event("search", {{"round", round}, {"lineage", lin}, {"round_model_fitness", r.fitness},
+                           {"evaluations", evaluations}, {"best_model_fitness", best_fitness},
                            {"active_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}});
-      run.say("trainer: round " + std::to_string(round + 1) + "/" + std::to_string(cfg.rounds) + ": " +
+      run.say("trainer: round " + std::to_string(round + 1) + "/" + std::to_string(cfg.rounds) +
+              (cfg.lineages > 1 ? " (lineage " + std::to_string(lin + 1) + ", F~ " + num(r.fitness) + ")" : std::string()) + ": " +
               std::to_string(evaluations) + " evaluations, best F~ " + num(best_fitness) + ", active F~ " +
               (std::isfinite(active_fitness) ? num(active_fitness) : std::string("none")));
       maybe_reinstate();
       maybe_aggregate(round);
       if (best && best_fitness > active_fitness + cfg.margin) {
         nlohmann::json prov = search_provenance(round);
-        prov.update({{"rules", cfg.rules}, {"mirrored", mirrored}, {"particles", cfg.particles}, {"complexity", encoding.complexity()}});
+        prov.update({{"rules", cfg.rules}, {"mirrored", mirrored}, {"particles", cfg.particles}, {"complexity", encoding.complexity()},
+                     {"lineages", cfg.lineages}});
         const std::string outcome = publish(*best, prov);
         if (outcome == "live" || !link) active_fitness = best_fitness;
       }
@@ -746,8 +777,9 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     run.say("trainer: FGPRL, population " + std::to_string(cfg.population) + " x " + std::to_string(cfg.generations) +
             " generations per round, " + std::to_string(cfg.rounds) + " rounds, max " + std::to_string(cfg.max_rules) +
             " rules, tuning " + std::to_string(gp.tune_particles) + " x " + std::to_string(gp.tune_iterations) +
-            " per front member; F~ over " + std::to_string(resolved.n_states) + " start states, horizon " +
-            std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
+            " per front member; F~ over " + std::to_string(resolved.n_states) +
+            (cfg.plant == "ib" ? " start states (" + cfg.ib_starts + ")" : std::string(" start states")) +
+            ", horizon " + std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
     fgprl::ParetoArchive archive;
     struct PublishedPoint {
       int complexity;

@@ -10,8 +10,10 @@
 //      of the same episode into one transition, for `record_seconds`. Written as
 //      data.csv in the format of `fuzzyrl dataset` (plants/dataset/dataset.hpp).
 //   2. world model: train_world_model() on the data -> model.json.
-//   3. search: FPSRL (trainer/fpsrl) in rounds of PSO iterations, each round seeded
-//      with the best policy so far, scored by the model fitness F~ (trainer/fitness);
+//   3. search: FPSRL (trainer/fpsrl) in rounds of PSO iterations, each round
+//      continuing the swarm of its lineage (`lineages` independent swarms take the
+//      rounds in turn; the best of all is the candidate), scored by the model fitness
+//      F~ (trainer/fitness);
 //      or FGPRL (trainer/fgprl): one GP run per round (its own derived seed; FGPRL
 //      has no per-generation hook), the tuned fronts merged into one Pareto archive
 //      whose best member is the round's candidate.
@@ -63,6 +65,10 @@ struct TrainerNodeConfig {
   int particles = 40;
   int rounds = 6;                // publish checks, one after each round
   int iterations = 15;           // PSO iterations per round
+  // Independent lineages: round r continues the swarm of lineage r % lineages (its
+  // first round starts it fresh). Where one swarm stalls varies widely with its seed
+  // (docs/notes/node.md); several lineages trade depth for that spread.
+  int lineages = 1;
   std::string topology = "ring"; // PSO neighbourhood: ring or star
   double search_seconds = 0.0;   // > 0: stop searching after this long
   // FPSRL on the IB: the inputs of each rule base from a feature lists file
@@ -82,6 +88,7 @@ struct TrainerNodeConfig {
   // Model fitness.
   int n_states = 50;
   int horizon = 0;               // 0 = the paper's (cart-pole 500)
+  std::string ib_starts = "window";  // IB start rows: window (paper), reset, mixed (FitnessSetup)
   int threads = 0;               // 0 = all cores
   // Live selection (beyond the paper; DDS only). The node always follows each published
   // version's live penalty on the observation topic (live_tracker.hpp; summary "live").

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace fuzzyrl::trainer {
 namespace {
@@ -49,6 +50,31 @@ class Stream {
   std::uint64_t s_[4];
 };
 
+}  // namespace
+
+struct PsoSwarmState::Swarm {
+  std::size_t n = 0;
+  std::size_t dim = 0;
+  std::size_t iterations = 0;          // evaluations of the whole swarm, all calls
+  std::vector<double> x, v, fitness;
+  std::vector<double> best_x, best_f;  // personal bests
+  std::vector<std::size_t> leader;     // index of the neighbourhood's best particle
+  std::vector<Stream> rng;
+};
+
+PsoSwarmState::PsoSwarmState() = default;
+PsoSwarmState::~PsoSwarmState() = default;
+PsoSwarmState::PsoSwarmState(PsoSwarmState&&) noexcept = default;
+PsoSwarmState& PsoSwarmState::operator=(PsoSwarmState&&) noexcept = default;
+std::size_t PsoSwarmState::iterations() const { return swarm_ ? swarm_->iterations : 0; }
+
+struct PsoAccess {
+  static std::unique_ptr<PsoSwarmState::Swarm>& swarm(PsoSwarmState& s) { return s.swarm_; }
+  static bool take_rescore(PsoSwarmState& s) { return std::exchange(s.rescore_, false); }
+};
+
+namespace {
+
 void check_inputs(const PsoBounds& bounds, const PsoConfig& config, std::span<const double> initial) {
   const std::size_t dim = bounds.dimension();
   if (dim == 0) throw std::invalid_argument("pso: the search box has no dimensions");
@@ -83,14 +109,8 @@ void check_inputs(const PsoBounds& bounds, const PsoConfig& config, std::span<co
 }
 
 // The swarm's state; positions and velocities are row-major particles x dim.
-struct Swarm {
-  std::size_t n = 0;
-  std::size_t dim = 0;
-  std::vector<double> x, v, fitness;
-  std::vector<double> best_x, best_f;  // personal bests
-  std::vector<std::size_t> leader;     // index of the neighbourhood's best particle
-  std::vector<Stream> rng;
-};
+
+using Swarm = PsoSwarmState::Swarm;
 
 Swarm init_swarm(const PsoBounds& bounds, const PsoConfig& config, std::span<const double> initial) {
   Swarm s;
@@ -212,20 +232,42 @@ const char* stop_name(PsoStop stop) {
 }
 
 PsoResult pso_maximize(const PsoBounds& bounds, const PsoBatchFitness& fitness, const PsoConfig& config,
-                       std::span<const double> initial_positions) {
+                       std::span<const double> initial_positions, PsoSwarmState* state) {
   check_inputs(bounds, config, initial_positions);
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&start] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
 
-  Swarm s = init_swarm(bounds, config, initial_positions);
+  std::unique_ptr<Swarm> fresh;
+  std::unique_ptr<Swarm>& held = state ? PsoAccess::swarm(*state) : fresh;
   PsoResult result;
+  if (held) {
+    if (held->n != config.particles || held->dim != bounds.dimension()) {
+      throw std::invalid_argument("pso: the kept swarm has " + std::to_string(held->n) + " particles of dimension " +
+                                  std::to_string(held->dim) + "; this call asks for " + std::to_string(config.particles) +
+                                  " of dimension " + std::to_string(bounds.dimension()));
+    }
+    if (PsoAccess::take_rescore(*state)) {
+      // A new objective: the remembered bests are scored on it before they lead again.
+      fitness(std::span<const double>(held->best_x), std::span<double>(held->best_f));
+      for (double& f : held->best_f) {
+        if (!std::isfinite(f)) f = -std::numeric_limits<double>::infinity();
+      }
+      result.evaluations += held->n;
+      update_leaders(*held, config);
+    }
+    move(*held, bounds, config);
+  } else {
+    held = std::make_unique<Swarm>(init_swarm(bounds, config, initial_positions));
+  }
+  Swarm& s = *held;
   std::size_t global_best = 0;
   while (true) {
     fitness(std::span<const double>(s.x), std::span<double>(s.fitness));
     result.evaluations += s.n;
     ++result.iterations;
+    ++s.iterations;
     update_personal_bests(s);
     update_leaders(s, config);
     global_best = static_cast<std::size_t>(std::max_element(s.best_f.begin(), s.best_f.end()) - s.best_f.begin());

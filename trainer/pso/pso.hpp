@@ -37,6 +37,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -97,6 +98,32 @@ struct PsoResult {
   std::vector<PsoCurvePoint> curve;  // one point per iteration
 };
 
+// A swarm kept between calls, so that a search in rounds (a publish check after
+// each, as the trainer node does) is one continuing swarm rather than a restart per
+// round: a restart keeps only the best position and loses the others' personal
+// bests and velocities, and measured on the cart-pole it stalls far above where one
+// continuing swarm gets with the same budget (docs/notes/node.md).
+// Empty until a pso_maximize() call fills it. Not copyable (move only).
+class PsoSwarmState {
+ public:
+  PsoSwarmState();
+  ~PsoSwarmState();
+  PsoSwarmState(PsoSwarmState&&) noexcept;
+  PsoSwarmState& operator=(PsoSwarmState&&) noexcept;
+  bool empty() const { return swarm_ == nullptr; }
+  std::size_t iterations() const;  // swarm evaluations over all calls so far
+  // The objective changed (the trainer retrained its world model): the next call
+  // scores every personal best again (one extra swarm evaluation) before moving on.
+  void rescore() { rescore_ = true; }
+
+  struct Swarm;  // defined in pso.cpp
+
+ private:
+  friend struct PsoAccess;
+  std::unique_ptr<Swarm> swarm_;
+  bool rescore_ = false;
+};
+
 // Maximises `fitness` over the box. `initial_positions` (optional, row-major,
 // k x dimension with k <= particles) seeds the first k particles, clamped into the
 // box; the others start uniformly at random. Initial velocities are
@@ -104,8 +131,16 @@ struct PsoResult {
 // Throws std::invalid_argument for an empty or inverted box, non-finite bounds, no
 // particles, no stopping limit, a budget smaller than one swarm, or initial
 // positions of the wrong size.
+//
+// With `state`: an empty state starts a swarm as above and keeps it there on return;
+// a filled one (same particles and dimension, else std::invalid_argument) continues
+// that swarm: it moves once, then iterates under this call's limits, and
+// initial_positions and config.seed are ignored (the particles' streams go on). The
+// result's iterations, evaluations and curve count this call only; best_fitness is
+// the swarm's best over all calls. A search split into calls of k iterations is the
+// same swarm, bit for bit, as one call of the summed iterations.
 PsoResult pso_maximize(const PsoBounds& bounds, const PsoBatchFitness& fitness, const PsoConfig& config,
-                       std::span<const double> initial_positions = {});
+                       std::span<const double> initial_positions = {}, PsoSwarmState* state = nullptr);
 
 // Writes the best-so-far curve as CSV: iteration,evaluations,seconds,best,mean.
 // Throws std::runtime_error naming the path if it cannot be written.
