@@ -85,13 +85,15 @@ struct DemoPlan {
   double period = 0.02;  // plant step period in wall seconds
   int episode_steps = 300;
   double record_s = 120;
-  // 6 rules in mirrored pairs: 28 parameters. At the 100,000 evaluations they
-  // swing up more start states than 4 rules (19 parameters), which stall earlier
-  // (docs/notes/node.md); at the quick plan's 10,000, 4 rules are as good. The budgets
-  // follow the fitness engine's speed (docs/notes/trainer.md): about 1 ms of CPU per
-  // evaluation at 50 states x 300 steps, so 100,000 evaluations take about two minutes
-  // on two cores. The rounds are publish checks of one continuing swarm.
+  // 6 rules in mirrored pairs: 28 parameters. At 100,000 evaluations they swing up
+  // more start states than 4 rules (19 parameters), which stall earlier
+  // (docs/notes/node.md); at the quick plan's 10,000, 4 rules are as good. The rounds
+  // are publish checks of one continuing swarm (a second lineage of another 100,000
+  // evaluations did not help in the one run measured). The fitness engine needs about
+  // 1 ms of CPU per evaluation at 50 states x 300 steps (docs/notes/trainer.md):
+  // 100,000 evaluations take under two minutes on two cores.
   int rules = 6, particles = 100, rounds = 10, iterations = 100, states = 50, horizon = 300;
+  int lineages = 1;
   int model_epochs = 0, model_patience = 0;
   std::string topology = "ring";
   double search_s = 240;
@@ -454,7 +456,8 @@ void run_demo(const DemoOptions& o) {
   } else {
     targs.insert(targs.end(), {"--record", std::to_string(plan.record_s), "--rules", std::to_string(plan.rules),
                                "--particles", std::to_string(plan.particles), "--iterations",
-                               std::to_string(plan.iterations), "--topology", plan.topology});
+                               std::to_string(plan.iterations), "--topology", plan.topology, "--lineages",
+                               std::to_string(plan.lineages)});
   }
   if (o.live_episodes > 0) targs.insert(targs.end(), {"--live-episodes", std::to_string(o.live_episodes)});
   if (o.aggregate_every > 0 && !ib) targs.insert(targs.end(), {"--aggregate-every", std::to_string(o.aggregate_every)});

@@ -45,6 +45,21 @@ def load_steps(path):
     return rows, plant
 
 
+def data_ranges(path, columns):
+    """{column: (min, max)} over a data set CSV for the wanted columns; {} if absent."""
+    if not os.path.exists(path):
+        return {}
+    lo, hi = {}, {}
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            for c in columns:
+                if c in row and row[c] != "":
+                    v = float(row[c])
+                    lo[c] = min(lo.get(c, v), v)
+                    hi[c] = max(hi.get(c, v), v)
+    return {c: (lo[c], hi[c]) for c in lo if hi[c] > lo[c]}
+
+
 def main(run):
     # The demo runs this before it writes report.json: the figures come from the
     # trainer's summary and the recording itself.
@@ -171,18 +186,27 @@ def main(run):
                 for d in r["dims"]:
                     if d["input"] not in inputs:
                         inputs.append(d["input"])
+        # Each input over the range the recorded data visited (IB "v@7" is column v):
+        # wide rules reach far beyond it, and +-3 sigma would squeeze the part that
+        # matters into a corner.
+        seen = data_ranges(os.path.join(run, "trainer", "data.csv"), [n.split("@")[0] for n in inputs])
         fig, axes = plt.subplots(len(inputs), 1, figsize=(7, 2 * max(1, len(inputs))), squeeze=False)
         for i, name in enumerate(inputs):
             ax = axes[i][0]
             dims = [(k, r["output"], d) for b in bases for k, r in enumerate(b["rules"]) for d in r["dims"] if d["input"] == name]
             lo = min(d["center"] - 3 * d["sigma"] for _, _, d in dims)
             hi = max(d["center"] + 3 * d["sigma"] for _, _, d in dims)
+            column = name.split("@")[0]
+            if column in seen:
+                width = seen[column][1] - seen[column][0]
+                lo, hi = seen[column][0] - 0.05 * width, seen[column][1] + 0.05 * width
             x = np.linspace(lo, hi, 400)
             for k, out, d in dims:
                 ax.plot(x, np.exp(-(x - d["center"]) ** 2 / (2 * d["sigma"] ** 2)), label=f"rule {k + 1} (out {out:+.2f})")
             ax.set_ylabel(name)
             ax.legend(fontsize=7, loc="upper right")
-        axes[0][0].set_title(f"Final policy v{final}: memberships (alpha {bases[0]['alpha']:.2f})")
+        axes[0][0].set_title(f"Final policy v{final}: memberships (alpha {bases[0]['alpha']:.2f})"
+                             + (", over the recorded data's range" if seen else ""))
         fig.tight_layout()
         fig.savefig(os.path.join(run, "rules.png"), dpi=110)
         plt.close(fig)
