@@ -86,18 +86,21 @@ FitnessSetup cart_setup(int threads, int horizon = 60) {
   return s;
 }
 
+// An IB data set at setpoints 30 and 80, `per_setpoint` trajectories each.
+plants::Dataset make_ib_data(int per_setpoint, int steps, const std::string& name) {
+  plants::DatasetConfig c;
+  c.plant = "ib";
+  c.trajectories = 2 * per_setpoint;
+  c.steps = steps;
+  c.setpoints = {30, 80};
+  c.per_setpoint = per_setpoint;
+  std::stringstream csv;
+  plants::generate_dataset(c, csv);
+  return plants::read_dataset(csv, name);
+}
+
 const plants::Dataset& ib_data() {
-  static const plants::Dataset d = [] {
-    plants::DatasetConfig c;
-    c.plant = "ib";
-    c.trajectories = 2;
-    c.steps = 80;
-    c.setpoints = {30, 80};
-    c.per_setpoint = 1;
-    std::stringstream csv;
-    plants::generate_dataset(c, csv);
-    return plants::read_dataset(csv, "ib_tiny.csv");
-  }();
+  static const plants::Dataset d = make_ib_data(1, 80, "ib_tiny.csv");
   return d;
 }
 
@@ -205,15 +208,7 @@ TEST(Fitness, TrainAndTestStatesDiffer) {
 }
 
 TEST(Fitness, IbResetStartsAreTrajectoryBeginnings) {
-  plants::DatasetConfig c;
-  c.plant = "ib";
-  c.trajectories = 8;
-  c.steps = 40;
-  c.setpoints = {30, 80};
-  c.per_setpoint = 4;
-  std::stringstream csv;
-  plants::generate_dataset(c, csv);
-  const plants::Dataset d = plants::read_dataset(csv, "ib_starts.csv");
+  const plants::Dataset d = make_ib_data(4, 40, "ib_starts.csv");  // 8 trajectories
   const int step = d.column("step");
   EXPECT_EQ(ib_start_rows(d, 10, 3, false), ib_start_rows(d, 10, 3, false, "window"));
 

@@ -52,6 +52,7 @@ class Stream {
 
 }  // namespace
 
+// The swarm's state; positions and velocities are row-major particles x dim.
 struct PsoSwarmState::Swarm {
   std::size_t n = 0;
   std::size_t dim = 0;
@@ -107,8 +108,6 @@ void check_inputs(const PsoBounds& bounds, const PsoConfig& config, std::span<co
                                 std::to_string(config.particles));
   }
 }
-
-// The swarm's state; positions and velocities are row-major particles x dim.
 
 using Swarm = PsoSwarmState::Swarm;
 
@@ -260,6 +259,7 @@ PsoResult pso_maximize(const PsoBounds& bounds, const PsoBatchFitness& fitness, 
     move(*held, bounds, config);
   } else {
     held = std::make_unique<Swarm>(init_swarm(bounds, config, initial_positions));
+    if (state) PsoAccess::take_rescore(*state);  // a fresh swarm has nothing stale to rescore
   }
   Swarm& s = *held;
   std::size_t global_best = 0;
