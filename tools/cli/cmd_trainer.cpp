@@ -54,8 +54,8 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
   cmd->add_option("--particles", c.particles, "PSO particles")->capture_default_str();
   cmd->add_option("--rounds", c.rounds, "search rounds (a publish check after each; FGPRL: one GP run each)")->capture_default_str();
   cmd->add_option("--lineages", c.lineages,
-                  "FPSRL: independent swarm lineages taking the rounds in turn, each round continuing its lineage's "
-                  "best (1: every round continues the overall best)")
+                  "FPSRL: independent swarms taking the rounds in turn, each round continuing its own swarm "
+                  "(1: one swarm through all rounds)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--iterations", c.iterations, "PSO iterations per round")->capture_default_str();
