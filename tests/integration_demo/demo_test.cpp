@@ -59,6 +59,16 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
   ASSERT_TRUE(report["exploration_penalty"].is_number()) << report.dump(2);
   ASSERT_TRUE(report["final_penalty"].is_number()) << report.dump(2);
   EXPECT_LT(report["final_penalty"].get<double>(), report["exploration_penalty"].get<double>()) << report.dump(2);
+  // The final policy on the real plant from the 100 test states (paper protocol): it
+  // reaches the goal from some of them (never reaching it costs the whole discounted
+  // horizon, (1 - 0.994^500) / 0.006 = 158.5).
+  const auto& real = report["final_real_test"];
+  ASSERT_TRUE(real.is_object() && real.contains("penalty")) << report.dump(2);
+  EXPECT_EQ(real["states"].get<int>(), 100);
+  EXPECT_EQ(real["version"], report["final_version"]);
+  EXPECT_GT(real["penalty"].get<double>(), 0.0);
+  EXPECT_LT(real["penalty"].get<double>(), 158.0) << real.dump();
+  EXPECT_GT(real["success_rate"].get<double>(), 0.0) << real.dump();
 
   // The run folder: data, model, every published policy with its provenance.
   const fs::path t = dir / "run" / "trainer";
@@ -82,8 +92,10 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
 
 // `fuzzyrl demo --plant ib --quick`: the IB demo generates a batch data set, the trainer
 // runs FGPRL on it and hot-swaps into the controller running the real IB plant node.
-// Its live returns are reported, not asserted better: with the quick budget the
-// deployed policies score worse live than the controller's hold (docs/notes/node.md).
+// Its live returns are reported, not asserted better: the live episodes all run at
+// setpoint 50, where the hold is hard to beat, and a few noisy episodes decide nothing
+// (docs/notes/node.md). The report also scores the final policy and the hold on the
+// real IB from the test trajectories' reset states.
 TEST(IntegrationDemo, IbQuickDemoSwapsAnFgprlPolicyLive) {
   const fs::path dir = fs::temp_directory_path() / ("fuzzyrl_demo_ib_test_" + std::to_string(::getpid()));
   const DemoRun run = run_demo(dir, 211, "--plant ib --quick");
@@ -110,6 +122,13 @@ TEST(IntegrationDemo, IbQuickDemoSwapsAnFgprlPolicyLive) {
   EXPECT_EQ(p["outcome"], "live");
   EXPECT_EQ(p["method"], "fgprl");
   EXPECT_TRUE(fs::exists(dir / "run" / "ib_data.csv"));
+  const auto& real = report["final_real_test"];
+  ASSERT_TRUE(real.is_object() && real.contains("return")) << report.dump(2);
+  EXPECT_EQ(real["start"], "reset");
+  EXPECT_EQ(real["states"].get<int>(), 20);
+  EXPECT_LT(real["return"].get<double>(), 0.0) << real.dump();
+  EXPECT_LT(real["hold_return"].get<double>(), 0.0) << real.dump();
+  EXPECT_NE(real["return"].get<double>(), real["hold_return"].get<double>()) << real.dump();
   fs::remove_all(dir);
 }
 

@@ -46,7 +46,11 @@
 #include "hil/dds_endpoints.hpp"
 #include "idl/dds_participant.hpp"
 #include "idl/topics.hpp"
+#include "rt_controller/policy/compiled_policy.hpp"
+#include "rt_controller/policy/policy.hpp"
+#include "rt_controller/policy/policy_json.hpp"
 #include "tools/cli/command.hpp"
+#include "trainer/fitness/fitness.hpp"
 
 namespace fuzzyrl::cli {
 namespace {
@@ -156,6 +160,61 @@ DemoPlan plan_for(const std::string& plant, bool quick) {
     p.deadline_s = 240;
   }
   return p;
+}
+
+// The final policy on the real plant from the fitness's test start states: a figure
+// that does not hang on which few start states the live episodes drew. Cart-pole: the
+// paper's test protocol (100 states, T = 500, gamma 0.994). IB: the reset state of the
+// data's test trajectories, summed undiscounted over the episode as the live return,
+// beside the hold (zero deltas) on the same states. Null where it cannot be computed.
+nlohmann::json real_test_figures(const DemoPlan& plan, bool ib, const fs::path& trainer_dir, std::uint64_t version) {
+  const fs::path file = trainer_dir / "policies" / ("v" + std::to_string(version) + ".json");
+  if (version == 0 || !fs::exists(file)) return nullptr;
+  try {
+    trainer::FitnessSetup setup;
+    setup.real = true;
+    setup.states = "test";
+    if (ib) {
+      setup.plant = "ib";
+      setup.data_path = (trainer_dir / "data.csv").string();
+      setup.ib_starts = "reset";
+      setup.n_states = plan.states;
+      setup.horizon = plan.episode_steps;
+      setup.gamma = 1.0;
+    } else {
+      setup.plant = "cartpole";
+      setup.n_states = 100;
+    }
+    auto engine = trainer::make_fitness_engine(setup);
+    const trainer::ResolvedSetup r = trainer::resolve(setup);
+    std::vector<policy::Policy> policies{policy::read_policy_file(file.string())};
+    if (ib) {
+      policy::Policy hold = policies[0];
+      hold.kind = policy::PolicyKind::kFuzzy;
+      for (policy::RuleBase& b : hold.rule_bases) {
+        b.rules.assign(1, policy::Rule{});  // one rule, no inputs, output 0: zero deltas
+      }
+      policies.push_back(hold);
+    }
+    std::vector<policy::CompiledPolicy> compiled;
+    std::vector<const policy::CompiledPolicy*> ptrs;
+    for (const policy::Policy& p : policies) compiled.push_back(policy::CompiledPolicy::compile(p, engine->spec()));
+    for (const policy::CompiledPolicy& c : compiled) ptrs.push_back(&c);
+    std::vector<trainer::FitnessResult> out(ptrs.size());
+    engine->evaluate(ptrs, out);
+    nlohmann::json j{{"version", version}, {"states", r.n_states}, {"horizon", r.horizon}, {"gamma", r.gamma},
+                     {"penalty", -out[0].fitness}};
+    if (ib) {
+      j["start"] = "reset";
+      j["return"] = out[0].fitness;
+      j["hold_return"] = out[1].fitness;
+    } else {
+      j["success_rate"] = out[0].success_rate;
+    }
+    return j;
+  } catch (const std::exception& e) {
+    return {{"error", e.what()}};
+  }
 }
 
 // A child process with its output in files; killed when the demo dies.
@@ -622,6 +681,10 @@ void run_demo(const DemoOptions& o) {
     report["hold_return"] = by_version.count(0) ? stats(0)["mean_return"] : nlohmann::json(nullptr);
     report["final_return"] = final_version ? stats(final_version)["mean_return"] : nlohmann::json(nullptr);
   }
+  // Offline, seconds at most: the final policy on the real plant from the test states.
+  report["final_real_test"] = final_version && final_version != explore_version
+                                  ? real_test_figures(plan, ib, run / "trainer", final_version)
+                                  : nlohmann::json(nullptr);
   if (!failure.empty()) report["failure"] = failure;
   if (status) {
     report["controller"] = {{"cycles", status->cycles()}, {"deadline_misses", status->deadline_misses()},
@@ -678,6 +741,16 @@ void run_demo(const DemoOptions& o) {
     md << (v.contains("model_fitness") ? fixed(v["model_fitness"].get<double>(), 2) : "-") << " |\n";
   }
   md << "\nSwaps: " << swaps << "\n";
+  if (const nlohmann::json& t = report["final_real_test"]; t.is_object() && t.contains("penalty")) {
+    md << "Final policy v" << t["version"] << " on the real plant from " << t["states"] << " test start states: ";
+    if (ib) {
+      md << "return " << fixed(t["return"].get<double>(), 1) << " over " << t["horizon"] << " steps from the reset state (hold "
+         << fixed(t["hold_return"].get<double>(), 1) << ")\n";
+    } else {
+      md << "penalty " << fixed(t["penalty"].get<double>(), 1) << " (T = " << t["horizon"] << ", gamma "
+         << t["gamma"].get<double>() << "), swung up from " << fixed(100.0 * t["success_rate"].get<double>(), 0) << " %\n";
+    }
+  }
   if (status) {
     md << "Controller: " << status->cycles() << " cycles, " << status->deadline_misses() << " deadline misses, lateness p50/p99/max "
        << fixed(status->lateness_p50_us(), 0) << "/" << fixed(status->lateness_p99_us(), 0) << "/"
