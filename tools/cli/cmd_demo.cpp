@@ -97,7 +97,6 @@ struct DemoPlan {
   // 1 ms of CPU per evaluation at 50 states x 300 steps (docs/notes/trainer.md):
   // 100,000 evaluations take under two minutes on two cores.
   int rules = 6, particles = 100, rounds = 10, iterations = 100, states = 50, horizon = 300;
-  int lineages = 1;
   int model_epochs = 0, model_patience = 0;
   std::string topology = "ring";
   double search_s = 240;
@@ -515,8 +514,7 @@ void run_demo(const DemoOptions& o) {
   } else {
     targs.insert(targs.end(), {"--record", std::to_string(plan.record_s), "--rules", std::to_string(plan.rules),
                                "--particles", std::to_string(plan.particles), "--iterations",
-                               std::to_string(plan.iterations), "--topology", plan.topology, "--lineages",
-                               std::to_string(plan.lineages)});
+                               std::to_string(plan.iterations), "--topology", plan.topology});
   }
   if (o.live_episodes > 0) targs.insert(targs.end(), {"--live-episodes", std::to_string(o.live_episodes)});
   if (o.aggregate_every > 0 && !ib) targs.insert(targs.end(), {"--aggregate-every", std::to_string(o.aggregate_every)});

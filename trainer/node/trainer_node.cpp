@@ -681,16 +681,20 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     model_path = retrained_path;
     engine = make_model_fitness_engine(fs_setup, model);
     const double old_best = best_fitness;
-    if (best) best_fitness = model_fitness(*best);
-    // On the new model another lineage's best may lead.
-    for (std::size_t l = 0; l < lineage_best.size(); ++l) {
-      lineage_swarm[l].rescore();  // its personal bests were scored on the old model
-      if (!lineage_best[l]) continue;
-      lineage_fitness[l] = model_fitness(*lineage_best[l]);
-      if (lineage_fitness[l] > best_fitness) {
-        best_fitness = lineage_fitness[l];
-        best = lineage_best[l];
+    if (cfg.method == "fpsrl") {
+      // The best is one of the lineages' bests; on the new model another may lead.
+      best_fitness = -std::numeric_limits<double>::infinity();
+      for (std::size_t l = 0; l < lineage_best.size(); ++l) {
+        lineage_swarm[l].rescore();  // its personal bests were scored on the old model
+        if (!lineage_best[l]) continue;
+        lineage_fitness[l] = model_fitness(*lineage_best[l]);
+        if (lineage_fitness[l] > best_fitness) {
+          best_fitness = lineage_fitness[l];
+          best = lineage_best[l];
+        }
       }
+    } else if (best) {
+      best_fitness = model_fitness(*best);
     }
     if (active && !exploration_versions.count(origin_of(active->version))) active_fitness = model_fitness(*active);
     aggregations.push_back({{"round", round + 1}, {"rows", rows}, {"trajectories", trajs}, {"data", path},
