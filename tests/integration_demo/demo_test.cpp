@@ -70,6 +70,29 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
   EXPECT_LT(real["penalty"].get<double>(), 158.0) << real.dump();
   EXPECT_GT(real["success_rate"].get<double>(), 0.0) << real.dump();
 
+  // The quick plan searches on after its 4 planned rounds until the active version
+  // held the goal in 2 live episodes in a row, within 60 s of search. Reached: the plant's
+  // recording shows that version holding the goal too. Not reached: the search used its
+  // time.
+  const auto& goal = report["trainer"]["live_goal"];
+  ASSERT_TRUE(goal.is_object()) << report.dump(2);
+  EXPECT_EQ(goal["episodes"].get<int>(), 2);
+  EXPECT_EQ(report["trainer"]["rounds"].get<int>(), 4 + goal["extra_rounds"].get<int>());
+  if (goal["met"].get<bool>()) {
+    EXPECT_GE(goal["streak"].get<int>(), 2);
+    bool seen = false;
+    for (const auto& v : report["versions"]) {
+      if (v["version"] != goal["version"]) continue;
+      seen = true;
+      EXPECT_GE(v["episodes"].get<int>(), 2) << v.dump();
+      EXPECT_GE(v["success_rate"].get<double>() * v["episodes"].get<double>(), 2.0 - 1e-9) << v.dump();
+    }
+    EXPECT_TRUE(seen) << report.dump(2);
+  } else {
+    EXPECT_LT(goal["streak"].get<int>(), 2);
+    EXPECT_GE(report["trainer"]["search_seconds"].get<double>(), 59.0) << report.dump(2);
+  }
+
   // The run folder: data, model, every published policy with its provenance.
   const fs::path t = dir / "run" / "trainer";
   EXPECT_TRUE(fs::exists(t / "data.csv"));

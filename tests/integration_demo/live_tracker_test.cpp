@@ -42,6 +42,38 @@ TEST(TrainerLiveTracker, CountsCompleteSingleVersionFullLengthEpisodes) {
   EXPECT_DOUBLE_EQ(t.stats().at(3).mean_penalty, 20.0);
 }
 
+TEST(TrainerLiveTracker, AnEpisodeHoldsTheGoalWhenItsLastQuarterIsInIt) {
+  LiveTracker t;
+  std::uint64_t seq = 0;
+  // 101 observations each: held when the trailing reward-0 run is >= 26 (a quarter).
+  feed(t, seq, 1, 101, 90, 5);   // 10 in the goal at the end: not held
+  feed(t, seq, 2, 101, 75, 5);   // 25 (+ nothing): 25 * 4 < 101, not held
+  feed(t, seq, 3, 101, 74, 5);   // 26: held
+  feed(t, seq, 4, 101, 0, 5);    // all but the reset in the goal: held
+  feed(t, seq, 5, 101, 40, 6);   // another version's: its own streak
+  t.on_observation(seq++, 6, 0.0);
+  auto s = t.stats();
+  EXPECT_EQ(s.at(5).episodes, 4);
+  EXPECT_EQ(s.at(5).successes, 2);
+  EXPECT_EQ(s.at(5).success_streak, 2);
+  EXPECT_EQ(s.at(6).successes, 1);
+  EXPECT_EQ(s.at(6).success_streak, 1);
+  // An episode that falls at the end (in the goal first, outside from step 80 on)
+  // breaks the streak.
+  for (int k = 0; k < 101; ++k) {
+    t.on_observation(seq, 7, k >= 80 ? -1.0 : 0.0);
+    t.on_action(seq++, 5);
+  }
+  t.on_observation(seq++, 8, 0.0);
+  s = t.stats();
+  EXPECT_EQ(s.at(5).episodes, 5);
+  EXPECT_EQ(s.at(5).successes, 2);
+  EXPECT_EQ(s.at(5).success_streak, 0);
+  EXPECT_TRUE(held_goal_at_end(75, 300));
+  EXPECT_FALSE(held_goal_at_end(74, 300));
+  EXPECT_FALSE(held_goal_at_end(0, 0));
+}
+
 TEST(TrainerLiveTracker, UnansweredEpisodesAndLateActionsCountForNone) {
   LiveTracker t;
   std::uint64_t seq = 0;

@@ -220,6 +220,40 @@ TEST_F(TrainerNodeOffline, FpsrlLineagesTakeTheRoundsInTurn) {
   EXPECT_EQ(prov["lineages"].get<int>(), 2);
 }
 
+// restart_stalled: a round that did not improve its lineage's best by 0.1 % makes the
+// next round start a fresh swarm from that best, so the best never gets worse.
+TEST_F(TrainerNodeOffline, FpsrlRestartsAStalledSwarmFromItsBest) {
+  auto c = tiny("cartpole", make_data("cartpole", 6, 30));
+  c.method = "fpsrl";
+  c.rules = 2;
+  c.particles = 4;
+  c.iterations = 2;
+  c.rounds = 8;
+  c.restart_stalled = true;
+  const nlohmann::json summary = run_trainer(c, {});
+  std::ifstream events(fs::path(c.run_dir) / "events.jsonl");
+  std::vector<double> round_best;
+  std::vector<bool> restarted;
+  for (std::string line; std::getline(events, line);) {
+    const auto e = nlohmann::json::parse(line);
+    if (e["event"] != "search") continue;
+    round_best.push_back(e["round_model_fitness"].get<double>());
+    restarted.push_back(e["restarted"].get<bool>());
+  }
+  ASSERT_EQ(round_best.size(), 8u);
+  EXPECT_FALSE(restarted[0]);
+  int stalls = 0;
+  for (std::size_t i = 1; i < round_best.size(); ++i) {
+    EXPECT_GE(round_best[i], round_best[i - 1]) << "round " << i;  // a restart starts from the best
+    const double before = *std::max_element(round_best.begin(), round_best.begin() + static_cast<std::ptrdiff_t>(i));
+    const bool stalled = !(round_best[i] - before > 1e-3 * std::abs(before));
+    stalls += stalled ? 1 : 0;
+    if (i + 1 < round_best.size()) EXPECT_EQ(restarted[i + 1], stalled) << "round " << i + 1;
+  }
+  EXPECT_GE(stalls, 1) << "the tiny budget is expected to stall at least once";
+  EXPECT_EQ(summary["restarts"].get<int>(), stalls);
+}
+
 TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
   auto c = tiny("cartpole", "unused.csv");
   c.method = "nope";
@@ -250,6 +284,32 @@ TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
   c = tiny("ib", "unused.csv");
   c.ib_starts = "start";
   EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
+  // Searching until the pole holds needs live episodes (record), a goal (the cart-pole)
+  // and a bound on the extra rounds (search_seconds).
+  auto expect_refused = [](const TrainerNodeConfig& cfg, const std::string& naming) {
+    try {
+      run_trainer(cfg, {});
+      ADD_FAILURE() << "accepted; expected a refusal naming '" << naming << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(naming), std::string::npos) << e.what();
+    }
+  };
+  c = tiny("cartpole", "unused.csv");
+  c.until_live_success = 3;
+  c.search_seconds = 10;
+  expect_refused(c, "record");
+  c = tiny("cartpole", "");
+  c.record_seconds = 5;
+  c.publish = true;
+  c.until_live_success = 3;
+  expect_refused(c, "search_seconds");
+  c = tiny("ib", "unused.csv");
+  c.until_live_success = 3;
+  c.search_seconds = 10;
+  expect_refused(c, "cart-pole");
+  c = tiny("cartpole", "unused.csv");
+  c.until_live_success = -1;
+  expect_refused(c, "until_live_success");
 }
 
 }  // namespace

@@ -167,6 +167,34 @@ TEST(Fitness, ModelFitnessIsTheMeanDiscountedReturn) {
   EXPECT_EQ(engine->evaluations(), 1U);
 }
 
+// failure_penalty (beyond the paper) prices each start state that does not end in the
+// goal: F - penalty * (1 - success rate), on the model and on the real plant.
+TEST(Fitness, FailurePenaltyIsChargedPerStateNotInTheGoalAtTheEnd) {
+  const auto model = random_model("cartpole");
+  const auto pols = random_policies(policy::cartpole_spec(), 3);
+  FitnessSetup setup = cart_setup(2, 40);
+  FitnessSetup priced = setup;
+  priced.failure_penalty = 25.0;
+  const auto plain = run(*make_model_fitness_engine(setup, model), pols);
+  const auto charged = run(*make_model_fitness_engine(priced, model), pols);
+  setup.real = priced.real = true;
+  const auto real_plain = run(*make_fitness_engine(setup), pols);
+  const auto real_charged = run(*make_fitness_engine(priced), pols);
+  for (std::size_t i = 0; i < pols.size(); ++i) {
+    EXPECT_EQ(charged[i].success_rate, plain[i].success_rate) << i;
+    EXPECT_NEAR(charged[i].fitness, plain[i].fitness - 25.0 * (1.0 - plain[i].success_rate), 1e-9) << i;
+    EXPECT_NEAR(real_charged[i].fitness, real_plain[i].fitness - 25.0 * (1.0 - real_plain[i].success_rate), 1e-9) << i;
+  }
+  // Random policies rarely end in the goal: the charge is not vacuous.
+  EXPECT_LT(plain[0].success_rate, 1.0);
+  FitnessSetup bad = cart_setup(2, 40);
+  bad.failure_penalty = -1;
+  EXPECT_THROW(resolve(bad), std::invalid_argument);
+  bad.failure_penalty = 5;
+  bad.plant = "ib";
+  EXPECT_THROW(resolve(bad), std::invalid_argument);
+}
+
 TEST(Fitness, ResultsDoNotDependOnThreadsOrBatch) {
   const auto model = random_model("cartpole");
   const auto pols = random_policies(policy::cartpole_spec(), 7);

@@ -3,7 +3,9 @@
 // time), the controller and the trainer node (`fuzzyrl trainer run --record`), and
 // watches them: the trainer publishes the exploration policy, records data over DDS,
 // trains the world model, searches with FPSRL and hot-swaps better policies into the
-// running controller while the plant runs. With `--plant ib` the trainer learns from a
+// running controller while the plant runs; after its planned rounds it searches on
+// until the pole swings up and stays up in the newest live episodes of the active
+// version (`--until-live-success`), within the run's time bound. With `--plant ib` the trainer learns from a
 // batch data set the demo generates first (`fuzzyrl dataset --plant ib`: an IB data
 // set holds the benchmark's latent state, which the real-fitness restarts need and no
 // topic carries), searches with FGPRL and hot-swaps into the controller that runs the
@@ -51,6 +53,7 @@
 #include "rt_controller/policy/policy_json.hpp"
 #include "tools/cli/command.hpp"
 #include "trainer/fitness/fitness.hpp"
+#include "trainer/node/live_tracker.hpp"
 
 namespace fuzzyrl::cli {
 namespace {
@@ -81,6 +84,8 @@ struct DemoOptions {
   // starts the learned policies beat the hold on those states and lose to it from the
   // reset state (docs/notes/node.md).
   std::string ib_starts = "reset";
+  int until_live_success = -1;  // cart-pole: -1 the plan's (full 5, quick 2), 0 off
+  double failure_penalty = -1;  // cart-pole: -1 the plan's
 };
 
 // Sizes of one demo run.
@@ -99,8 +104,19 @@ struct DemoPlan {
   int rules = 6, particles = 100, rounds = 10, iterations = 100, states = 50, horizon = 300;
   int model_epochs = 0, model_patience = 0;
   std::string topology = "ring";
-  double search_s = 240;
-  int watch_episodes = 5;   // complete episodes under the final policy
+  // After the planned rounds the trainer searches on until the active version has swung
+  // up and held the pole in this many live episodes in a row (its --until-live-success),
+  // within search_s: the full run's 100,000 planned evaluations take about 100 s, so
+  // up to about 250 s more are left for the extra rounds before the deadline.
+  int until_live_success = 5;
+  // The trainer's --failure-penalty: the model fitness charges 50 per start state that
+  // does not end in the goal (beyond the paper). Offline on three demos' data at the full
+  // plan's budget it raised the share of test states swung up and held from 67/74/70 %
+  // to 94/87/82 % (20: 73/77/88 %, 100: 89/72 %), the paper's penalty from 79/89/105 to
+  // 94/93/100 (docs/notes/node.md). The quick plan keeps the paper's fitness (0).
+  double failure_penalty = 50;
+  double search_s = 360;
+  int watch_episodes = 5;   // complete episodes under the final policy, after the trainer
   double deadline_s = 570;  // everything, hard bound
   // IB only: FGPRL sizes and the batch data set (trajectories per setpoint x steps).
   int population = 40, generations = 8;
@@ -113,6 +129,8 @@ struct DemoPlan {
 DemoPlan ib_plan(bool quick) {
   DemoPlan p;
   p.method = "fgprl";
+  p.until_live_success = 0;  // the IB has no goal to hold (or to end in)
+  p.failure_penalty = 0;
   p.episode_steps = 100;
   p.states = 50;
   p.horizon = 100;
@@ -154,6 +172,10 @@ DemoPlan plan_for(const std::string& plant, bool quick) {
     p.states = 30;
     p.horizon = 200;
     p.search_s = 60;
+    // Two held episodes in a row, searched for within the same 60 s bound (the planned
+    // rounds take about 15 s): the test suite's run stays short.
+    p.until_live_success = 2;
+    p.failure_penalty = 0;
     // Enough episodes under the final policy for its mean to be worth comparing.
     p.watch_episodes = 8;
     p.deadline_s = 240;
@@ -321,7 +343,7 @@ struct Episode {
   std::uint64_t trailing_goal = 0;  // cart-pole: steps in the goal at the end
   std::uint64_t version = 0;
   bool mixed = false;
-  bool success(std::uint64_t episode_steps) const { return trailing_goal * 4 >= episode_steps; }
+  bool success(std::uint64_t episode_steps) const { return trainer::held_goal_at_end(trailing_goal, episode_steps); }
   double end_time = 0;  // plant time at its end (steps * period from the run start)
 };
 
@@ -419,6 +441,14 @@ void run_demo(const DemoOptions& o) {
   const bool ib = o.plant == "ib";
   DemoPlan plan = plan_for(o.plant, o.quick);
   if (o.states > 0) plan.states = o.states;
+  if (o.until_live_success >= 0) {
+    if (ib && o.until_live_success > 0) throw UserError("--until-live-success: the IB has no goal to hold (cart-pole only)");
+    plan.until_live_success = o.until_live_success;
+  }
+  if (o.failure_penalty >= 0) {
+    if (ib && o.failure_penalty > 0) throw UserError("--failure-penalty: the IB has no goal to end in (cart-pole only)");
+    plan.failure_penalty = o.failure_penalty;
+  }
   const int domain = o.domain >= 0 ? o.domain : dds::domain_from_env(0);
   const fs::path bin = fs::read_symlink("/proc/self/exe").parent_path();
   const fs::path controller_exe = bin / "fuzzyrl-controller";
@@ -516,6 +546,8 @@ void run_demo(const DemoOptions& o) {
                                "--particles", std::to_string(plan.particles), "--iterations",
                                std::to_string(plan.iterations), "--topology", plan.topology});
   }
+  if (plan.failure_penalty > 0) targs.insert(targs.end(), {"--failure-penalty", std::to_string(plan.failure_penalty)});
+  if (plan.until_live_success > 0) targs.insert(targs.end(), {"--until-live-success", std::to_string(plan.until_live_success)});
   if (o.live_episodes > 0) targs.insert(targs.end(), {"--live-episodes", std::to_string(o.live_episodes)});
   if (o.aggregate_every > 0 && !ib) targs.insert(targs.end(), {"--aggregate-every", std::to_string(o.aggregate_every)});
   if (plan.model_epochs > 0) {
@@ -534,6 +566,9 @@ void run_demo(const DemoOptions& o) {
   bool trainer_done = false;
   std::string failure;
   int watched = 0;
+  // The final version's episodes after the trainer stopped: the search's stopping rule
+  // (until_live_success) looked at the episodes before, not at these.
+  std::vector<Episode> after_search;
   double trainer_end = 0;
   while (!g_demo_stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
@@ -566,6 +601,10 @@ void run_demo(const DemoOptions& o) {
         std::fprintf(stderr, "demo [%5.1fs] trainer: v%s ran worse live (penalty %.1f) than v%s (%.1f): reinstated as v%s\n",
                      elapsed(), e["replaces"].dump().c_str(), e.value("replaced_live_penalty", 0.0),
                      e["reinstates"].dump().c_str(), e.value("live_penalty", 0.0), e["version"].dump().c_str());
+      } else if (ev == "live_goal") {
+        std::fprintf(stderr, "demo [%5.1fs] trainer: %s (v%s, %s live episodes in a row held the goal, %s extra rounds)\n",
+                     elapsed(), e.value("met", false) ? "the pole swings up and stays up" : "goal NOT reached in the search time",
+                     e["version"].dump().c_str(), e["streak"].dump().c_str(), e["extra_rounds"].dump().c_str());
       } else if (ev == "not_live") {
         std::fprintf(stderr, "demo [%5.1fs] version %s NOT live: %s\n", elapsed(), e["version"].dump().c_str(),
                      e.value("outcome", "").c_str());
@@ -582,7 +621,10 @@ void run_demo(const DemoOptions& o) {
                      ep.mixed ? ", swapped during it" : "", ep.penalty, plan.episode_steps,
                      ep.success(plan.episode_steps) ? ", success" : "");
       }
-      if (trainer_done && !ep.mixed && ep.version == final_version && final_version > 0) ++watched;
+      if (trainer_done && !ep.mixed && ep.version == final_version && final_version > 0) {
+        ++watched;
+        after_search.push_back(ep);
+      }
     }
     if (!trainer_done && !trainer.alive()) {
       trainer_done = true;
@@ -673,6 +715,19 @@ void run_demo(const DemoOptions& o) {
   report["exploration_penalty"] = explore_version ? stats(explore_version)["mean_penalty"] : nlohmann::json(nullptr);
   report["final_penalty"] = final_version && final_version != explore_version ? stats(final_version)["mean_penalty"] : nlohmann::json(nullptr);
   report["final_success_rate"] = final_version && final_version != explore_version ? stats(final_version)["success_rate"] : nlohmann::json(nullptr);
+  if (!after_search.empty()) {
+    double pen = 0, held = 0;
+    for (const Episode& e : after_search) {
+      pen += e.penalty;
+      held += e.success(plan.episode_steps) ? 1 : 0;
+    }
+    const double n = static_cast<double>(after_search.size());
+    report["final_after_search"] = {{"version", final_version}, {"episodes", after_search.size()},
+                                    {"mean_penalty", pen / n},
+                                    {"success_rate", ib ? nlohmann::json(nullptr) : nlohmann::json(held / n)}};
+  } else {
+    report["final_after_search"] = nullptr;
+  }
   if (ib) {
     // No exploration policy on the IB: the baseline is the controller's hold (v0).
     report["method"] = plan.method;
@@ -699,7 +754,10 @@ void run_demo(const DemoOptions& o) {
   if (trainer_summary.is_object()) {
     report["trainer"] = {{"evaluations", trainer_summary["evaluations"]},
                          {"best_model_fitness", trainer_summary["best_model_fitness"]},
-                         {"published", trainer_summary["published"]}, {"recorded", trainer_summary.value("recorded", nlohmann::json(nullptr))}};
+                         {"published", trainer_summary["published"]}, {"recorded", trainer_summary.value("recorded", nlohmann::json(nullptr))},
+                         {"rounds", trainer_summary.value("rounds", nlohmann::json(nullptr))},
+                         {"search_seconds", trainer_summary.value("search_seconds", nlohmann::json(nullptr))},
+                         {"live_goal", trainer_summary.value("live_goal", nlohmann::json(nullptr))}};
   }
   // Plots (bounded; a failure here is reported, not fatal).
   nlohmann::json plots = nlohmann::json::array();
@@ -739,6 +797,16 @@ void run_demo(const DemoOptions& o) {
     md << (v.contains("model_fitness") ? fixed(v["model_fitness"].get<double>(), 2) : "-") << " |\n";
   }
   md << "\nSwaps: " << swaps << "\n";
+  if (const nlohmann::json g = report.contains("trainer") ? report["trainer"]["live_goal"] : nlohmann::json(nullptr); g.is_object()) {
+    md << "Search until the pole holds: " << (g.value("met", false) ? "reached" : "NOT reached") << " (v" << g["version"].dump()
+       << ": " << g["streak"].dump() << " of " << g["episodes"].dump() << " live episodes in a row held the goal; "
+       << g["extra_rounds"].dump() << " rounds beyond the planned " << plan.rounds << ")\n";
+  }
+  if (const nlohmann::json& a = report["final_after_search"]; a.is_object() && !ib) {
+    md << "After the search: v" << a["version"] << " ran " << a["episodes"] << " more episodes, mean penalty "
+       << fixed(a["mean_penalty"].get<double>(), 1) << ", swung up and held in " << fixed(100.0 * a["success_rate"].get<double>(), 0)
+       << " %\n";
+  }
   if (const nlohmann::json& t = report["final_real_test"]; t.is_object() && t.contains("penalty")) {
     md << "Final policy v" << t["version"] << " on the real plant from " << t["states"] << " test start states: ";
     if (ib) {
@@ -802,6 +870,14 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
                   "episodes each (0: off)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  cmd->add_option("--until-live-success", o->until_live_success,
+                  "cart-pole: after the planned search the trainer searches on (within the run's time bound) until the "
+                  "active version swung up and held the pole in this many live episodes in a row (default: 5, quick 2; 0: off)")
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--failure-penalty", o->failure_penalty,
+                  "cart-pole: the trainer's model fitness charges this per start state not ending in the goal (beyond "
+                  "the paper; default: the plan's)")
+      ->check(CLI::Range(0.0, 1000.0));
   cmd->add_flag("--json", o->json, "Print the report as one JSON object");
   cmd->callback([o] { run_demo(*o); });
 }};

@@ -58,6 +58,9 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
                   "(1: one swarm through all rounds)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  cmd->add_flag("--restart-stalled", c.restart_stalled,
+                "FPSRL: a lineage whose round improved its best by less than 0.1 % starts a fresh swarm from that best "
+                "for its next round");
   cmd->add_option("--iterations", c.iterations, "PSO iterations per round")->capture_default_str();
   cmd->add_option("--topology", c.topology, "PSO neighbourhood: ring or star")->capture_default_str();
   cmd->add_option("--search-seconds", c.search_seconds, "wall-time bound of the search (0: none)")->capture_default_str();
@@ -66,6 +69,10 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
   cmd->add_option("--ib-starts", c.ib_starts,
                   "IB start states of the model fitness: window (the paper's: rows with a full 30-step history), "
                   "reset (each trajectory's first row, the benchmark's reset state) or mixed (half each)")
+      ->capture_default_str();
+  cmd->add_option("--failure-penalty", c.failure_penalty,
+                  "cart-pole, beyond the paper: subtracted from the model fitness for every start state whose rollout "
+                  "does not end in the goal (0: the paper's fitness)")
       ->capture_default_str();
   cmd->add_option("--threads", c.threads, "fitness/model threads (0: all cores)")->capture_default_str();
   cmd->add_option("--model-epochs", c.model_epochs, "world model epochs (0: default)")->capture_default_str();
@@ -82,6 +89,10 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
                   "live selection: reinstate when the active version's mean live penalty exceeds the best's by this fraction")
       ->capture_default_str();
   cmd->add_option("--live-wait", c.live_wait_s, "live selection: seconds to watch the last version after the search")
+      ->capture_default_str();
+  cmd->add_option("--until-live-success", c.until_live_success,
+                  "cart-pole with --record: after the planned rounds, search on (within --search-seconds, required) "
+                  "until the active version swung up and held the pole in this many live episodes in a row (0: off)")
       ->capture_default_str();
   cmd->add_option("--discovery-timeout", c.discovery_timeout_s, "seconds to wait for the controller")->capture_default_str();
   cmd->add_option("--confirm-timeout", c.confirm_timeout_s, "seconds to wait for a version to go live")->capture_default_str();

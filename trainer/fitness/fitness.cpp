@@ -44,7 +44,7 @@ bool is_test(const FitnessSetup& setup) {
 
 // Per-policy F from per-rollout returns, summed in start-state order.
 void reduce(std::span<const double> returns, std::span<const unsigned char> success, std::size_t n_policies,
-            std::size_t n_states, std::span<FitnessResult> out) {
+            std::size_t n_states, double failure_penalty, std::span<FitnessResult> out) {
   for (std::size_t p = 0; p < n_policies; ++p) {
     double sum = 0.0;
     std::size_t ok = 0;
@@ -52,6 +52,7 @@ void reduce(std::span<const double> returns, std::span<const unsigned char> succ
       sum += returns[p * n_states + s];
       ok += success[p * n_states + s];
     }
+    sum -= failure_penalty * static_cast<double>(n_states - ok);
     out[p].fitness = sum / static_cast<double>(n_states);
     out[p].success_rate = static_cast<double>(ok) / static_cast<double>(n_states);
   }
@@ -154,7 +155,7 @@ class ModelEngine final : public FitnessEngine {
       rollout(*policies[p], first, n, workers_[static_cast<std::size_t>(worker)], &returns_[p * n_states + first],
               &success_[p * n_states + first]);
     });
-    reduce(returns_, success_, policies.size(), n_states, out);
+    reduce(returns_, success_, policies.size(), n_states, r_.failure_penalty, out);
     evaluations_ += policies.size();
   }
 
@@ -247,7 +248,7 @@ class RealEngine final : public FitnessEngine {
       const std::size_t s = task % n_states;
       rollout(*policies[p], s, workers_[static_cast<std::size_t>(worker)], returns_[task], success_[task]);
     });
-    reduce(returns_, success_, policies.size(), n_states, out);
+    reduce(returns_, success_, policies.size(), n_states, r_.failure_penalty, out);
     evaluations_ += policies.size();
   }
 
@@ -304,6 +305,13 @@ ResolvedSetup resolve(const FitnessSetup& setup) {
   if (!(setup.gamma >= 0 && setup.gamma <= 1)) throw std::invalid_argument("gamma must be in (0, 1], got " + std::to_string(setup.gamma));
   if (setup.n_states <= 0) throw std::invalid_argument("n_states must be positive, got " + std::to_string(setup.n_states));
   r.n_states = setup.n_states;
+  if (!(setup.failure_penalty >= 0) || !std::isfinite(setup.failure_penalty)) {
+    throw std::invalid_argument("failure_penalty must be >= 0, got " + std::to_string(setup.failure_penalty));
+  }
+  if (!cart && setup.failure_penalty != 0) {
+    throw std::invalid_argument("failure_penalty: only the cart-pole has a goal to end in");
+  }
+  r.failure_penalty = setup.failure_penalty;
   r.threads = setup.threads > 0 ? setup.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   // Equal blocks of at most kMaxBlock states: depends on n_states only.
   const int blocks = (r.n_states + kMaxBlock - 1) / kMaxBlock;

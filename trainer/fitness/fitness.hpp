@@ -62,6 +62,10 @@ struct FitnessSetup {
   int n_states = 100;
   std::uint64_t seed = 1;
   int threads = 0;              // 0 => all cores
+  // Beyond the paper (cart-pole only; 0, the default, is the paper's F): subtracted
+  // once from the return of every rollout that does not end in the goal. Discounting
+  // makes a late fall nearly free in F (gamma^250 = 0.22); this prices not holding.
+  double failure_penalty = 0;
 };
 
 class FitnessEngine {
@@ -83,6 +87,7 @@ struct ResolvedSetup {
   int n_states = 0;
   int threads = 0;
   int block = 0;  // start states per task
+  double failure_penalty = 0;
 };
 ResolvedSetup resolve(const FitnessSetup& setup);
 

@@ -13,6 +13,7 @@ void LiveTracker::on_observation(std::uint64_t seq, std::uint64_t episode, doubl
   Episode& e = open_[episode];
   ++e.steps;
   e.penalty -= reward;
+  e.trailing_goal = reward == 0.0 ? e.trailing_goal + 1 : 0;
   seq_episode_[seq] = episode;
   while (!seq_episode_.empty() && seq_episode_.begin()->first + kSeqMemory < seq) seq_episode_.erase(seq_episode_.begin());
 }
@@ -38,8 +39,15 @@ std::map<std::uint64_t, LiveTracker::Stats> LiveTracker::stats() const {
   std::map<std::uint64_t, double> sums;
   for (const Episode& e : done_) {
     if (e.mixed || !e.has_version || e.steps != full) continue;
-    ++out[e.version].episodes;
+    Stats& s = out[e.version];
+    ++s.episodes;
     sums[e.version] += e.penalty;
+    if (held_goal_at_end(e.trailing_goal, e.steps)) {
+      ++s.successes;
+      ++s.success_streak;
+    } else {
+      s.success_streak = 0;
+    }
   }
   for (auto& [version, s] : out) s.mean_penalty = sums[version] / s.episodes;
   return out;

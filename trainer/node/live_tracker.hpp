@@ -12,6 +12,10 @@
 // observations any complete episode had) count, so the episode in progress when the
 // tracker started and episodes cut short by a reset command are left out.
 //
+// An episode "held the goal" when its trailing run of reward-0 observations (cart-pole:
+// in the goal; the IB's rewards are never 0) covers at least a quarter of it: the pole
+// swung up and stayed up. The demo's report applies the same rule (held_goal_at_end).
+//
 // Thread contract: not thread-safe; the node calls it under its Link mutex.
 // Allocates (maps); bounded: only the last kSeqMemory observation numbers are kept
 // for attributing actions, and only the episodes still open.
@@ -21,11 +25,19 @@
 
 namespace fuzzyrl::trainer {
 
+// The swing-up success rule of the live figures: the last quarter of the episode or
+// more was spent in the goal.
+inline bool held_goal_at_end(std::uint64_t trailing_goal_steps, std::uint64_t episode_steps) {
+  return episode_steps > 0 && trailing_goal_steps * 4 >= episode_steps;
+}
+
 class LiveTracker {
  public:
   struct Stats {
     int episodes = 0;          // complete single-version full-length episodes
     double mean_penalty = 0.0;
+    int successes = 0;         // of those, the episodes that held the goal at the end
+    int success_streak = 0;    // the newest ones in a row that did
   };
 
   void on_observation(std::uint64_t seq, std::uint64_t episode, double reward);
@@ -38,6 +50,7 @@ class LiveTracker {
   struct Episode {
     std::uint64_t steps = 0;  // observations, the reset's included
     double penalty = 0.0;
+    std::uint64_t trailing_goal = 0;  // observations with reward 0 since the last other one
     std::uint64_t version = 0;
     bool has_version = false;
     bool mixed = false;

@@ -334,6 +334,16 @@ void check_config(const TrainerNodeConfig& c) {
   if (c.live_episodes < 0) throw std::invalid_argument("live_episodes must be >= 0 (0: no live selection)");
   if (!(c.live_margin >= 0)) throw std::invalid_argument("live_margin must be >= 0");
   if (!(c.live_wait_s >= 0)) throw std::invalid_argument("live_wait must be >= 0 seconds");
+  if (!(c.failure_penalty >= 0) || !std::isfinite(c.failure_penalty)) {
+    throw std::invalid_argument("failure_penalty must be >= 0, got " + num(c.failure_penalty));
+  }
+  if (c.failure_penalty > 0 && c.plant != "cartpole") throw std::invalid_argument("failure_penalty: only the cart-pole has a goal to end in");
+  if (c.until_live_success < 0) throw std::invalid_argument("until_live_success must be >= 0 (0: the planned rounds only)");
+  if (c.until_live_success > 0) {
+    if (c.plant != "cartpole") throw std::invalid_argument("until_live_success: only the cart-pole has a goal to hold");
+    if (!(c.record_seconds > 0)) throw std::invalid_argument("until_live_success needs record (it watches the live episodes over DDS)");
+    if (!(c.search_seconds > 0)) throw std::invalid_argument("until_live_success needs search_seconds > 0 (the bound of the extra rounds)");
+  }
   if (c.exploration != "uniform" && c.exploration != "lattice") {
     throw std::invalid_argument("exploration must be uniform or lattice, got '" + c.exploration + "'");
   }
@@ -550,6 +560,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   fs_setup.horizon = cfg.horizon;
   fs_setup.seed = cfg.seed;
   fs_setup.threads = cfg.threads;
+  fs_setup.failure_penalty = cfg.failure_penalty;
   if (cfg.plant == "ib") {
     fs_setup.data_path = data_path;  // the IB's start states
     fs_setup.ib_starts = cfg.ib_starts;
@@ -586,6 +597,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     nlohmann::json fitness{{"n_states", resolved.n_states}, {"horizon", resolved.horizon}, {"gamma", resolved.gamma},
                            {"seed", cfg.seed}, {"states", "train"}};
     if (cfg.plant == "ib") fitness["ib_starts"] = cfg.ib_starts;
+    if (cfg.failure_penalty > 0) fitness["failure_penalty"] = cfg.failure_penalty;
     return nlohmann::json{{"method", cfg.method}, {"seed", cfg.seed}, {"round", round}, {"evaluations", evaluations},
                           {"model_fitness", best_fitness}, {"data", data_path}, {"data_rows", data.rows},
                           {"data_fingerprint", std::to_string(dataset_fingerprint(data))}, {"model", model_path},
@@ -657,6 +669,8 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   std::vector<std::optional<policy::Policy>> lineage_best(static_cast<std::size_t>(cfg.lineages));
   std::vector<double> lineage_fitness(static_cast<std::size_t>(cfg.lineages), -std::numeric_limits<double>::infinity());
   std::vector<PsoSwarmState> lineage_swarm(static_cast<std::size_t>(cfg.lineages));  // each lineage's one swarm
+  std::vector<std::vector<double>> lineage_position(static_cast<std::size_t>(cfg.lineages));  // its best, encoded
+  int restarts = 0;
   auto maybe_aggregate = [&](int round) {
     if (!link || cfg.aggregate_every <= 0 || !explore_version || (round + 1) % cfg.aggregate_every != 0 || g_stop) return;
     std::map<std::uint64_t, ObsRecord> obs;
@@ -707,6 +721,44 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   };
   const double t_search = run.elapsed();
   int rounds_done = 0;
+  // Whether to run round `round` (0-based): the planned rounds, then, with
+  // until_live_success, more while the active version has not held the goal in its
+  // newest live episodes. Within search_seconds either way.
+  auto live_goal_streak = [&]() -> int {
+    if (!link || !active || exploration_versions.count(origin_of(active->version))) return 0;
+    const auto by = link->live_stats();
+    const auto it = by.find(active->version);
+    return it == by.end() ? 0 : it->second.success_streak;
+  };
+  auto another_round = [&](int round) {
+    if (g_stop) return false;
+    if (cfg.search_seconds > 0 && run.elapsed() - t_search >= cfg.search_seconds) return false;
+    if (round < cfg.rounds) return true;
+    if (cfg.until_live_success <= 0) return false;
+    if (live_goal_streak() >= cfg.until_live_success) return false;
+    if (round == cfg.rounds) {
+      run.event("phase", {{"phase", "search_until_live_success"}, {"episodes", cfg.until_live_success},
+                          {"version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)}});
+      run.say("trainer: the planned rounds are done; searching on until the active version holds the goal in " +
+              std::to_string(cfg.until_live_success) + " live episodes in a row (at most " +
+              num(cfg.search_seconds) + " s of search in all)");
+    }
+    return true;
+  };
+  // In the extra rounds a version on a live streak is left to run: only one whose
+  // newest complete episode did not hold the goal is replaced. Otherwise every data
+  // aggregation, which rescores the best and the active on a new model, would swap in a
+  // new version before the old one had run its N episodes (seen in a full demo: 18
+  // versions, none with 5 episodes).
+  auto may_replace_active = [&](int round) {
+    if (round < cfg.rounds || !link || !active || exploration_versions.count(origin_of(active->version))) return true;
+    const auto by = link->live_stats();
+    const auto it = by.find(active->version);
+    return it != by.end() && it->second.episodes > 0 && it->second.success_streak == 0;
+  };
+  auto round_label = [&](int round) {
+    return std::to_string(round + 1) + (round < cfg.rounds ? "/" + std::to_string(cfg.rounds) : std::string(" (extra)"));
+  };
   nlohmann::json front_points = nlohmann::json::array();  // every member of the final front (fgprl)
   if (cfg.method == "fpsrl") {
     // Mirrored pairs halve the search space (the cart-pole's odd symmetry); an odd
@@ -719,8 +771,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
             " particles, " + std::to_string(cfg.rounds) + " rounds of " + std::to_string(cfg.iterations) + " iterations" +
             (cfg.lineages > 1 ? " in " + std::to_string(cfg.lineages) + " lineages" : std::string()) + "; F~ over " + std::to_string(resolved.n_states) + " start states, horizon " +
             std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
-    for (int round = 0; round < cfg.rounds && !g_stop; ++round) {
-      if (cfg.search_seconds > 0 && run.elapsed() - t_search >= cfg.search_seconds) break;
+    for (int round = 0; another_round(round); ++round) {
       const auto lin = static_cast<std::size_t>(round % cfg.lineages);
       PsoConfig pso;
       pso.particles = static_cast<std::size_t>(cfg.particles);
@@ -730,7 +781,12 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
       if (cfg.search_seconds > 0) pso.max_seconds = std::max(1.0, cfg.search_seconds - (run.elapsed() - t_search));
       // The lineage's swarm goes on where its last round stopped (its first round
       // starts a fresh swarm from this round's seed).
-      const FpsrlResult r = run_fpsrl(encoding, spec, batch, pso, {}, &lineage_swarm[lin]);
+      // A restarted lineage (restart_stalled) starts its fresh swarm from its best.
+      const bool restart = lineage_swarm[lin].empty() && !lineage_position[lin].empty();
+      const double before = lineage_fitness[lin];
+      const FpsrlResult r = run_fpsrl(encoding, spec, batch, pso,
+                                      restart ? std::span<const double>(lineage_position[lin]) : std::span<const double>(),
+                                      &lineage_swarm[lin]);
       for (const auto& pt : r.search.curve) {
         curve << round << "," << pt.iteration << "," << (evaluations + pt.evaluations) << ","
               << num(t_search + pt.seconds) << "," << num(std::max(pt.best, best_fitness)) << "," << num(pt.mean) << "\n";
@@ -741,24 +797,32 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
       if (r.fitness > lineage_fitness[lin]) {
         lineage_fitness[lin] = r.fitness;
         lineage_best[lin] = r.policy;
+        lineage_position[lin] = r.search.best_position;
       }
       if (r.fitness > best_fitness) {
         best_fitness = r.fitness;
         best = r.policy;
       }
-      run.event("search", {{"round", round}, {"lineage", lin}, {"round_model_fitness", r.fitness},
+      run.event("search", {{"round", round}, {"lineage", lin}, {"round_model_fitness", r.fitness}, {"restarted", restart},
                            {"evaluations", evaluations}, {"best_model_fitness", best_fitness},
                            {"active_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}});
-      run.say("trainer: round " + std::to_string(round + 1) + "/" + std::to_string(cfg.rounds) +
+      run.say("trainer: round " + round_label(round) +
               (cfg.lineages > 1 ? " (lineage " + std::to_string(lin + 1) + ", F~ " + num(r.fitness) + ")" : std::string()) + ": " +
               std::to_string(evaluations) + " evaluations, best F~ " + num(best_fitness) + ", active F~ " +
               (std::isfinite(active_fitness) ? num(active_fitness) : std::string("none")));
+      const bool stalled = std::isfinite(before) && !(r.fitness - before > 1e-3 * std::abs(before));
+      if (cfg.restart_stalled && stalled) {
+        lineage_swarm[lin] = PsoSwarmState{};  // its next round starts afresh from its best
+        ++restarts;
+        run.say("trainer: lineage " + std::to_string(lin + 1) + " stalled (F~ " + num(before) + " -> " + num(r.fitness) +
+                "): its next round starts a fresh swarm from its best");
+      }
       maybe_reinstate();
       maybe_aggregate(round);
-      if (best && best_fitness > active_fitness + cfg.margin) {
+      if (best && best_fitness > active_fitness + cfg.margin && may_replace_active(round)) {
         nlohmann::json prov = search_provenance(round);
         prov.update({{"rules", cfg.rules}, {"mirrored", mirrored}, {"particles", cfg.particles}, {"complexity", encoding.complexity()},
-                     {"lineages", cfg.lineages}});
+                     {"lineages", cfg.lineages}, {"restart_stalled", cfg.restart_stalled}});
         const std::string outcome = publish(*best, prov);
         if (outcome == "live" || !link) active_fitness = best_fitness;
       }
@@ -791,8 +855,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
       std::uint64_t version;
     };
     std::vector<PublishedPoint> published_points;
-    for (int round = 0; round < cfg.rounds && !g_stop; ++round) {
-      if (cfg.search_seconds > 0 && run.elapsed() - t_search >= cfg.search_seconds) break;
+    for (int round = 0; another_round(round); ++round) {
       gp.seed = cfg.seed * 1000 + static_cast<std::uint64_t>(round);
       const double t_round = run.elapsed();
       const fgprl::FgprlResult r = fgprl::run_fgprl(spec, bounds, batch, gp);
@@ -815,13 +878,13 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
       run.event("search", {{"round", round}, {"evaluations", evaluations}, {"best_model_fitness", best_fitness},
                            {"front_size", archive.size()},
                            {"active_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}});
-      run.say("trainer: round " + std::to_string(round + 1) + "/" + std::to_string(cfg.rounds) + ": " +
+      run.say("trainer: round " + round_label(round) + ": " +
               std::to_string(evaluations) + " evaluations, front of " + std::to_string(archive.size()) + ", best F~ " +
               num(best_fitness) + " (complexity " + std::to_string(top.complexity) + "), active F~ " +
               (std::isfinite(active_fitness) ? num(active_fitness) : std::string("none")));
       maybe_reinstate();
       maybe_aggregate(round);
-      if (best && best_fitness > active_fitness + cfg.margin) {
+      if (best && best_fitness > active_fitness + cfg.margin && may_replace_active(round)) {
         nlohmann::json prov = search_provenance(round);
         prov.update({{"population", cfg.population}, {"generations", cfg.generations}, {"max_rules", cfg.max_rules},
                      {"gp_seed", gp.seed}, {"tune", {{"particles", gp.tune_particles}, {"iterations", gp.tune_iterations}}},
@@ -842,6 +905,22 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     summary["front_size"] = archive.size();
   }
   curve.close();
+  if (cfg.until_live_success > 0) {
+    const int streak = live_goal_streak();
+    const bool met = streak >= cfg.until_live_success;
+    const nlohmann::json live_goal{{"episodes", cfg.until_live_success}, {"met", met}, {"streak", streak},
+                 {"version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)},
+                 {"extra_rounds", std::max(0, rounds_done - cfg.rounds)}};
+    run.event("live_goal", live_goal);
+    run.say(std::string("trainer: ") +
+            (met ? "v" + std::to_string(active->version) + " held the goal in its last " + std::to_string(streak) +
+                       " live episodes"
+                 : "the goal was not held in " + std::to_string(cfg.until_live_success) +
+                       " live episodes in a row within the search time (active version's streak " +
+                       std::to_string(streak) + ")") +
+            " after " + std::to_string(rounds_done) + " rounds");
+    summary["live_goal"] = live_goal;
+  }
 
   // The last search result has had no live episodes yet: watch it (bounded), then
   // the same check once more.
@@ -886,6 +965,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   summary["published"] = published;
   summary["evaluations"] = evaluations;
   summary["rounds"] = rounds_done;
+  if (cfg.method == "fpsrl") summary["restarts"] = restarts;
   summary["search_seconds"] = run.elapsed() - t_search;
   summary["best_model_fitness"] = std::isfinite(best_fitness) ? nlohmann::json(best_fitness) : nlohmann::json(nullptr);
   summary["active_version"] = active ? nlohmann::json(active->version) : nlohmann::json(nullptr);

@@ -26,6 +26,9 @@
 //      replaced by that one again (a new version, method "reinstated"; see the config).
 //      Data aggregation (optional, aggregate_every > 0, with record): every few rounds
 //      the model is retrained on the exploration plus what the deployed versions ran.
+//      Until live success (optional, until_live_success > 0): after the planned rounds,
+//      more rounds until the active version swung up and held the pole in its newest
+//      live episodes, within search_seconds.
 //   4. the run folder: data.csv, model.json, policies/v<N>.json (the policy, with a
 //      compact provenance) and policies/v<N>.provenance.json (data, model, method,
 //      seed, evaluations, model fitness, complexity, outcome), curve.csv (learning
@@ -69,6 +72,11 @@ struct TrainerNodeConfig {
   // first round starts it fresh). Where one swarm stalls varies widely with its seed
   // (docs/notes/node.md); several lineages trade depth for that spread.
   int lineages = 1;
+  // Restart a stalled swarm (FPSRL): when a round improved its lineage's best by less
+  // than 0.1 % of its size, that lineage's next round starts a fresh swarm (its own
+  // seed) with the best position as one of its particles. A constricted swarm that has
+  // collapsed onto one optimum does not leave it again (docs/notes/node.md).
+  bool restart_stalled = false;
   std::string topology = "ring"; // PSO neighbourhood: ring or star
   double search_seconds = 0.0;   // > 0: stop searching after this long
   // FPSRL on the IB: the inputs of each rule base from a feature lists file
@@ -89,6 +97,7 @@ struct TrainerNodeConfig {
   int n_states = 50;
   int horizon = 0;               // 0 = the paper's (cart-pole 500)
   std::string ib_starts = "window";  // IB start rows: window (paper), reset, mixed (FitnessSetup)
+  double failure_penalty = 0;    // cart-pole, beyond the paper: FitnessSetup::failure_penalty (0: the paper's F)
   int threads = 0;               // 0 = all cores
   // Live selection (beyond the paper; DDS only). The node always follows each published
   // version's live penalty on the observation topic (live_tracker.hpp; summary "live").
@@ -105,6 +114,13 @@ struct TrainerNodeConfig {
   // deployed versions' transitions inside the exploration's observation range) and
   // rescore the best and active policies on it. 0: off.
   int aggregate_every = 0;
+  // Search until the pole holds (beyond the paper; cart-pole, record only): after the
+  // planned `rounds`, go on with more rounds (the same swarm; FGPRL more runs) until the
+  // active version's newest `until_live_success` complete live episodes all held the
+  // goal at the end (LiveTracker: swung up and stayed up), bounded by search_seconds
+  // (required). The episodes keep running while the search does, so checking costs no
+  // wall time. 0: off (the planned rounds only).
+  int until_live_success = 0;
   double live_margin = 0.05;
   double live_wait_s = 60.0;
   // DDS waits.
