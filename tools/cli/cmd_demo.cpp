@@ -876,7 +876,7 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--failure-penalty", o->failure_penalty,
                   "cart-pole: the trainer's model fitness charges this per start state not ending in the goal (beyond "
-                  "the paper; default: the plan's)")
+                  "the paper; default: 50, quick 0)")
       ->check(CLI::Range(0.0, 1000.0));
   cmd->add_flag("--json", o->json, "Print the report as one JSON object");
   cmd->callback([o] { run_demo(*o); });
