@@ -5,11 +5,12 @@
 // trains the world model, searches with FPSRL and hot-swaps better policies into the
 // running controller while the plant runs; after its planned rounds it searches on
 // until the pole swings up and stays up in the newest live episodes of the active
-// version (`--until-live-success`), within the run's time bound. With `--plant ib` the trainer learns from a
-// batch data set the demo generates first (`fuzzyrl dataset --plant ib`: an IB data
-// set holds the benchmark's latent state, which the real-fitness restarts need and no
-// topic carries), searches with FGPRL and hot-swaps into the controller that runs the
-// IB plant node; until the first swap the controller holds (zero deltas).
+// version (`--until-live-success`), within the run's time bound.
+// With `--plant ib` the trainer learns from a batch data set the demo generates first
+// (`fuzzyrl dataset --plant ib`: an IB data set holds the benchmark's latent state,
+// which the real-fitness restarts need and no topic carries), searches with FGPRL and
+// hot-swaps into the controller that runs the IB plant node; until the first swap the
+// controller holds (zero deltas).
 // The demo prints progress (phase, evaluations, best model fitness, live penalty per
 // episode, swaps), and at the end a summary per deployed version (live penalty and
 // success rate), swaps, deadline misses and lateness, and writes report.json/report.md

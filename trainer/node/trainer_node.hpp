@@ -119,7 +119,9 @@ struct TrainerNodeConfig {
   // active version's newest `until_live_success` complete live episodes all held the
   // goal at the end (LiveTracker: swung up and stayed up), bounded by search_seconds
   // (required). The episodes keep running while the search does, so checking costs no
-  // wall time. 0: off (the planned rounds only).
+  // wall time. In the extra rounds a better candidate replaces the active version only
+  // once that version's newest complete episode failed (one on a streak runs on).
+  // 0: off (the planned rounds only).
   int until_live_success = 0;
   double live_margin = 0.05;
   double live_wait_s = 60.0;
