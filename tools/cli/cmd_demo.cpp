@@ -80,6 +80,7 @@ struct DemoOptions {
   // full runs each, ranges overlapping (docs/notes/node.md).
   int aggregate_every = 2;
   int states = 0;  // model-fitness start states of the trainer (0: the plan's)
+  int horizon = 0;  // model-fitness rollout steps of the trainer (0: the plan's)
   // IB: the trainer's model-fitness start rows. Every live episode starts from the
   // benchmark's reset state, so the fitness starts there too: from the paper's window
   // starts the learned policies beat the hold on those states and lose to it from the
@@ -99,16 +100,17 @@ struct DemoPlan {
   // more start states than 4 rules (19 parameters), which stall earlier
   // (docs/notes/node.md); at the quick plan's 10,000, 4 rules are as good. The rounds
   // are publish checks of one continuing swarm (a second lineage of another 100,000
-  // evaluations did not help in the one run measured). The fitness engine needs about
-  // 1 ms of CPU per evaluation at 50 states x 300 steps (docs/notes/trainer.md):
-  // 100,000 evaluations take under two minutes on two cores.
-  int rules = 6, particles = 100, rounds = 10, iterations = 100, states = 50, horizon = 300;
+  // evaluations did not help in the one run measured). The horizon is the paper's 500:
+  // against 300 (half the CPU) it held the pole from more test states offline on three
+  // demos' data and in two full demos (89 / 78 % against 80 / 69 %, docs/notes/node.md);
+  // 100,000 evaluations take about 3 minutes on two cores.
+  int rules = 6, particles = 100, rounds = 10, iterations = 100, states = 50, horizon = 500;
   int model_epochs = 0, model_patience = 0;
   std::string topology = "ring";
   // After the planned rounds the trainer searches on until the active version has swung
   // up and held the pole in this many live episodes in a row (its --until-live-success),
-  // within search_s: the full run's 100,000 planned evaluations take about 100 s, so
-  // up to about 250 s more are left for the extra rounds before the deadline.
+  // within search_s: the full run's 100,000 planned evaluations take about 180 s, so
+  // up to about 180 s more are left for the extra rounds before the deadline.
   int until_live_success = 5;
   // The trainer's --failure-penalty: the model fitness charges 50 per start state that
   // does not end in the goal (beyond the paper). Offline on three demos' data at the full
@@ -442,6 +444,7 @@ void run_demo(const DemoOptions& o) {
   const bool ib = o.plant == "ib";
   DemoPlan plan = plan_for(o.plant, o.quick);
   if (o.states > 0) plan.states = o.states;
+  if (o.horizon > 0) plan.horizon = o.horizon;
   if (o.until_live_success >= 0) {
     if (ib && o.until_live_success > 0) throw UserError("--until-live-success: the IB has no goal to hold (cart-pole only)");
     plan.until_live_success = o.until_live_success;
@@ -861,6 +864,10 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
                   "start states of the trainer's model fitness (0: the plan's: 50, quick 30 on the cart-pole and 20 on the IB)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  cmd->add_option("--horizon", o->horizon,
+                  "rollout steps of the trainer's model fitness (0: the plan's: cart-pole 500, quick 200; IB 100)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000));
   cmd->add_option("--ib-starts", o->ib_starts,
                   "IB: the trainer's fitness start states: window (the paper's), reset (the benchmark's reset state, "
                   "where every live episode starts) or mixed (half each)")
