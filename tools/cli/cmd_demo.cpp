@@ -569,7 +569,6 @@ void run_demo(const DemoOptions& o) {
   int swaps = 0;
   bool trainer_done = false;
   std::string failure;
-  int watched = 0;
   // The final version's episodes after the trainer stopped: the search's stopping rule
   // (until_live_success) looked at the episodes before, not at these.
   std::vector<Episode> after_search;
@@ -626,7 +625,6 @@ void run_demo(const DemoOptions& o) {
                      ep.success(plan.episode_steps) ? ", success" : "");
       }
       if (trainer_done && !ep.mixed && ep.version == final_version && final_version > 0) {
-        ++watched;
         after_search.push_back(ep);
       }
     }
@@ -640,7 +638,7 @@ void run_demo(const DemoOptions& o) {
       std::fprintf(stderr, "demo [%5.1fs] trainer finished; watching %d episodes of version %llu\n", elapsed(),
                    plan.watch_episodes, static_cast<unsigned long long>(final_version));
     }
-    if (trainer_done && watched >= plan.watch_episodes) break;
+    if (trainer_done && static_cast<int>(after_search.size()) >= plan.watch_episodes) break;
     if (!plant.alive()) {
       failure = "the plant node stopped (exit " + std::to_string(plant.exit_code()) + "), see " + (run / "plant.log").string();
       break;

@@ -724,12 +724,14 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   // Whether to run round `round` (0-based): the planned rounds, then, with
   // until_live_success, more while the active version has not held the goal in its
   // newest live episodes. Within search_seconds either way.
-  auto live_goal_streak = [&]() -> int {
-    if (!link || !active || exploration_versions.count(origin_of(active->version))) return 0;
+  // The active version's live figures; nullopt for no link, no version, or the exploration.
+  auto active_live = [&]() -> std::optional<LiveTracker::Stats> {
+    if (!link || !active || exploration_versions.count(origin_of(active->version))) return std::nullopt;
     const auto by = link->live_stats();
     const auto it = by.find(active->version);
-    return it == by.end() ? 0 : it->second.success_streak;
+    return it == by.end() ? LiveTracker::Stats{} : it->second;
   };
+  auto live_goal_streak = [&]() { return active_live().value_or(LiveTracker::Stats{}).success_streak; };
   auto another_round = [&](int round) {
     if (g_stop) return false;
     if (cfg.search_seconds > 0 && run.elapsed() - t_search >= cfg.search_seconds) return false;
@@ -751,10 +753,9 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   // new version before the old one had run its N episodes (seen in a full demo: 18
   // versions, none with 5 episodes).
   auto may_replace_active = [&](int round) {
-    if (round < cfg.rounds || !link || !active || exploration_versions.count(origin_of(active->version))) return true;
-    const auto by = link->live_stats();
-    const auto it = by.find(active->version);
-    return it != by.end() && it->second.episodes > 0 && it->second.success_streak == 0;
+    if (round < cfg.rounds) return true;
+    const std::optional<LiveTracker::Stats> live = active_live();
+    return !live || (live->episodes > 0 && live->success_streak == 0);
   };
   auto round_label = [&](int round) {
     return std::to_string(round + 1) + (round < cfg.rounds ? "/" + std::to_string(cfg.rounds) : std::string(" (extra)"));
