@@ -310,6 +310,16 @@ TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
   c = tiny("cartpole", "unused.csv");
   c.until_live_success = -1;
   expect_refused(c, "until_live_success");
+  // The fitness terms beyond the paper: cart-pole only, never negative.
+  c = tiny("cartpole", "unused.csv");
+  c.goal_shaping = -1;
+  expect_refused(c, "goal_shaping");
+  c = tiny("ib", "unused.csv");
+  c.goal_shaping = 1;
+  expect_refused(c, "cart-pole");
+  c = tiny("ib", "unused.csv");
+  c.failure_penalty = 10;
+  expect_refused(c, "cart-pole");
 }
 
 }  // namespace

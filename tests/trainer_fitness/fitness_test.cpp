@@ -6,6 +6,7 @@
 #include <fstream>
 #include <new>
 #include <set>
+#include <span>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -191,6 +192,44 @@ TEST(Fitness, FailurePenaltyIsChargedPerStateNotInTheGoalAtTheEnd) {
   bad.failure_penalty = -1;
   EXPECT_THROW(resolve(bad), std::invalid_argument);
   bad.failure_penalty = 5;
+  bad.plant = "ib";
+  EXPECT_THROW(resolve(bad), std::invalid_argument);
+}
+
+TEST(Fitness, GoalShapingChargesEveryStepOutsideTheGoalAtMostItsWeight) {
+  const auto model = random_model("cartpole");
+  const auto pols = random_policies(policy::cartpole_spec(), 3);
+  FitnessSetup setup = cart_setup(2, 40);
+  FitnessSetup shaped = setup;
+  shaped.goal_shaping = 2.0;
+  for (const bool real : {false, true}) {
+    setup.real = shaped.real = real;
+    auto plain_engine = real ? make_fitness_engine(setup) : make_model_fitness_engine(setup, model);
+    auto shaped_engine = real ? make_fitness_engine(shaped) : make_model_fitness_engine(shaped, model);
+    const auto plain = run(*plain_engine, pols);
+    const auto charged = run(*shaped_engine, pols);
+    for (std::size_t i = 0; i < pols.size(); ++i) {
+      EXPECT_EQ(charged[i].success_rate, plain[i].success_rate) << i;
+      // Every step outside the goal costs -1 in the paper's F and at most the weight
+      // more here: 0 < extra cost <= 2 x the paper's penalty.
+      const double extra = plain[i].fitness - charged[i].fitness;
+      EXPECT_GT(extra, 0.0) << i << (real ? " real" : " model");
+      EXPECT_LE(extra, 2.0 * -plain[i].fitness + 1e-9) << i << (real ? " real" : " model");
+    }
+    // The per-rollout returns stay the paper's: they average to the unshaped F.
+    const std::span<const double> returns = shaped_engine->rollout_returns();
+    const auto n = static_cast<std::size_t>(setup.n_states);
+    ASSERT_EQ(returns.size(), pols.size() * n);
+    for (std::size_t i = 0; i < pols.size(); ++i) {
+      double sum = 0;
+      for (std::size_t s = 0; s < n; ++s) sum += returns[i * n + s];
+      EXPECT_NEAR(sum / static_cast<double>(n), plain[i].fitness, 1e-9) << i;
+    }
+  }
+  FitnessSetup bad = cart_setup(2, 40);
+  bad.goal_shaping = -0.5;
+  EXPECT_THROW(resolve(bad), std::invalid_argument);
+  bad.goal_shaping = 1;
   bad.plant = "ib";
   EXPECT_THROW(resolve(bad), std::invalid_argument);
 }

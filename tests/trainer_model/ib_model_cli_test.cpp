@@ -1,5 +1,6 @@
 // `fuzzyrl model train`, `fuzzyrl model eval --json` and `fuzzyrl evaluate --json`
-// on a tiny IB data set, run as real processes.
+// on a tiny IB data set, and `fuzzyrl evaluate --per-state` on the cart-pole, run as
+// real processes.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -8,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -99,6 +101,47 @@ TEST_F(IbModelCli, TrainEvalAndEvaluateOnTinyData) {
   EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
   r = run("evaluate --plant cartpole --policy " + policy + " --model " + model + " --json");
   EXPECT_NE(r.exit_code, 0);
+}
+
+// The same process fixture for `fuzzyrl evaluate` on the cart-pole.
+using EvaluateCli = IbModelCli;
+
+TEST_F(EvaluateCli, PerStateRowsAddUpToTheFitness) {
+  const std::string policy = path("cp_policy.json"), rows = path("per_state.csv");
+  Result r = run("policy random --plant cartpole --seed 5 --out " + policy);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run("evaluate --plant cartpole --policy " + policy +
+          " --real --states test --n-states 6 --horizon 40 --threads 1 --json --per-state " + rows);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json e = nlohmann::json::parse(r.out);
+  std::ifstream in(rows);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "state,theta,theta_dot,rho,rho_dot,return,held");
+  double sum = 0, held = 0;
+  int n = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    std::vector<double> v;
+    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 7U) << line;
+    EXPECT_EQ(v[0], n);
+    EXPECT_GE(v[1], -3.1416);  // theta ~ U[-pi, pi], at rest
+    EXPECT_LE(v[1], 3.1416);
+    EXPECT_EQ(v[2], 0.0);
+    sum += v[5];
+    held += v[6];
+    ++n;
+  }
+  EXPECT_EQ(n, 6);
+  EXPECT_NEAR(sum / n, e["fitness"].get<double>(), 1e-6);
+  EXPECT_NEAR(held / n, e["success_rate"].get<double>(), 1e-12);
+  // An unwritable file is refused, naming the option.
+  r = run("evaluate --plant cartpole --policy " + policy + " --real --n-states 2 --horizon 5 --per-state " +
+          path("no/such/dir/x.csv"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--per-state"), std::string::npos) << r.err;
 }
 
 }  // namespace

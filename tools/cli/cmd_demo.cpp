@@ -88,6 +88,7 @@ struct DemoOptions {
   std::string ib_starts = "reset";
   int until_live_success = -1;  // cart-pole: -1 the plan's (full 5, quick 2), 0 off
   double failure_penalty = -1;  // cart-pole: -1 the plan's
+  double goal_shaping = -1;     // cart-pole: -1 the plan's
 };
 
 // Sizes of one demo run.
@@ -118,6 +119,8 @@ struct DemoPlan {
   // to 94/87/82 % (20: 73/77/88 %, 100: 89/72 %), the paper's penalty from 79/89/105 to
   // 94/93/100 (docs/notes/node.md). The quick plan keeps the paper's fitness (0).
   double failure_penalty = 50;
+  // The trainer's --goal-shaping (beyond the paper): 0 here.
+  double goal_shaping = 0;
   double search_s = 360;
   int watch_episodes = 5;   // complete episodes under the final policy, after the trainer
   double deadline_s = 570;  // everything, hard bound
@@ -134,6 +137,7 @@ DemoPlan ib_plan(bool quick) {
   p.method = "fgprl";
   p.until_live_success = 0;  // the IB has no goal to hold (or to end in)
   p.failure_penalty = 0;
+  p.goal_shaping = 0;
   p.episode_steps = 100;
   p.states = 50;
   p.horizon = 100;
@@ -453,6 +457,10 @@ void run_demo(const DemoOptions& o) {
     if (ib && o.failure_penalty > 0) throw UserError("--failure-penalty: the IB has no goal to end in (cart-pole only)");
     plan.failure_penalty = o.failure_penalty;
   }
+  if (o.goal_shaping >= 0) {
+    if (ib && o.goal_shaping > 0) throw UserError("--goal-shaping: the IB has no pole to raise (cart-pole only)");
+    plan.goal_shaping = o.goal_shaping;
+  }
   const int domain = o.domain >= 0 ? o.domain : dds::domain_from_env(0);
   const fs::path bin = fs::read_symlink("/proc/self/exe").parent_path();
   const fs::path controller_exe = bin / "fuzzyrl-controller";
@@ -551,6 +559,7 @@ void run_demo(const DemoOptions& o) {
                                std::to_string(plan.iterations), "--topology", plan.topology});
   }
   if (plan.failure_penalty > 0) targs.insert(targs.end(), {"--failure-penalty", std::to_string(plan.failure_penalty)});
+  if (plan.goal_shaping > 0) targs.insert(targs.end(), {"--goal-shaping", std::to_string(plan.goal_shaping)});
   if (plan.until_live_success > 0) targs.insert(targs.end(), {"--until-live-success", std::to_string(plan.until_live_success)});
   if (o.live_episodes > 0) targs.insert(targs.end(), {"--live-episodes", std::to_string(o.live_episodes)});
   if (o.aggregate_every > 0 && !ib) targs.insert(targs.end(), {"--aggregate-every", std::to_string(o.aggregate_every)});
@@ -883,6 +892,10 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
   cmd->add_option("--failure-penalty", o->failure_penalty,
                   "cart-pole: the trainer's model fitness charges this per start state not ending in the goal (beyond "
                   "the paper; default: 50, quick 0)")
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--goal-shaping", o->goal_shaping,
+                  "cart-pole: the trainer's model fitness also charges this weight x the pole tip's distance cost for "
+                  "every step outside the goal (beyond the paper; trainer run --goal-shaping; default: 0)")
       ->check(CLI::Range(0.0, 1000.0));
   cmd->add_flag("--json", o->json, "Print the report as one JSON object");
   cmd->callback([o] { run_demo(*o); });

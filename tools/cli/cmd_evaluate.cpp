@@ -1,7 +1,9 @@
 // `fuzzyrl evaluate`: the fitness F of one policy file, on a world model or the real plant.
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -16,8 +18,32 @@ namespace {
 struct Options {
   trainer::FitnessSetup setup;
   std::string policy;
+  std::string per_state;
   bool json = false;
 };
+
+// One CSV row per start state: where it started (cart-pole) and how its rollout
+// went, so a user can see which starts a policy fails from.
+void write_per_state(const Options& o, const trainer::ResolvedSetup& res, const trainer::FitnessEngine& engine) {
+  std::ofstream out(o.per_state);
+  if (!out) throw UserError("--per-state: cannot write '" + o.per_state + "'");
+  const bool cart = o.setup.plant == "cartpole";
+  const std::vector<double> starts =
+      cart ? trainer::cartpole_start_states(res.n_states, o.setup.seed, o.setup.states == "test") : std::vector<double>{};
+  out << (cart ? "state,theta,theta_dot,rho,rho_dot,return,held\n" : "state,return\n");
+  out.precision(10);
+  for (int s = 0; s < res.n_states; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    out << s;
+    if (cart) {
+      for (int k = 0; k < 4; ++k) out << ',' << starts[i * 4 + static_cast<std::size_t>(k)];
+    }
+    out << ',' << engine.rollout_returns()[i];
+    if (cart) out << ',' << static_cast<int>(engine.rollout_success()[i]);
+    out << '\n';
+  }
+  if (!out) throw UserError("--per-state: writing '" + o.per_state + "' failed");
+}
 
 void run(Options o) {
   const policy::PlantSpec* spec = policy::find_plant_spec(o.setup.plant);
@@ -45,6 +71,7 @@ void run(Options o) {
   trainer::FitnessResult r;
   engine->evaluate(std::span<const policy::CompiledPolicy* const>(&p, 1), std::span<trainer::FitnessResult>(&r, 1));
   const trainer::ResolvedSetup res = trainer::resolve(o.setup);
+  if (!o.per_state.empty()) write_per_state(o, res, *engine);
   if (o.json) {
     nlohmann::json j{{"fitness", r.fitness},  {"penalty", -r.fitness}, {"success_rate", r.success_rate},
                      {"states", res.n_states}, {"set", o.setup.states}, {"horizon", res.horizon},
@@ -74,6 +101,9 @@ const Registrar kRegistrar{"evaluate", [](CLI::App& app) {
   cmd->add_option("--n-states", o->setup.n_states, "Number of start states (default 100)");
   cmd->add_option("--seed", o->setup.seed, "Seed of the start states (and real IB noise)");
   cmd->add_option("--threads", o->setup.threads, "Threads (0 = all cores)");
+  cmd->add_option("--per-state", o->per_state,
+                  "Write one CSV row per start state (cart-pole: its theta, theta_dot, rho, rho_dot; the "
+                  "rollout's discounted return; held = ended in the goal)");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { run(*o); });
 }};

@@ -74,6 +74,10 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
                   "cart-pole, beyond the paper: subtracted from the model fitness for every start state whose rollout "
                   "does not end in the goal (0: the paper's fitness)")
       ->capture_default_str();
+  cmd->add_option("--goal-shaping", c.goal_shaping,
+                  "cart-pole, beyond the paper: every step outside the goal also costs W x (1 - exp(-d^2/2)), d the "
+                  "pole tip's distance from upright over the track's centre (0: the paper's fitness)")
+      ->capture_default_str();
   cmd->add_option("--threads", c.threads, "fitness/model threads (0: all cores)")->capture_default_str();
   cmd->add_option("--model-epochs", c.model_epochs, "world model epochs (0: default)")->capture_default_str();
   cmd->add_option("--model-patience", c.model_patience, "world model early-stopping patience (0: default)")->capture_default_str();

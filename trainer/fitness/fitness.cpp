@@ -42,14 +42,24 @@ bool is_test(const FitnessSetup& setup) {
   throw std::invalid_argument("states: '" + setup.states + "' is neither 'train' nor 'test'");
 }
 
-// Per-policy F from per-rollout returns, summed in start-state order.
-void reduce(std::span<const double> returns, std::span<const unsigned char> success, std::size_t n_policies,
-            std::size_t n_states, double failure_penalty, std::span<FitnessResult> out) {
+// Cart-pole goal shaping (FitnessSetup::goal_shaping): how far the pole's tip is from
+// upright over the track's centre, in [0, 1).
+double tip_cost(double theta, double rho) {
+  const double dx = rho + std::sin(theta);
+  const double dy = 1.0 - std::cos(theta);
+  return 1.0 - std::exp(-0.5 * (dx * dx + dy * dy));
+}
+
+// Per-policy F from per-rollout returns (and the shaping costs, empty when off),
+// summed in start-state order.
+void reduce(std::span<const double> returns, std::span<const double> shaping, std::span<const unsigned char> success,
+            std::size_t n_policies, std::size_t n_states, double failure_penalty, std::span<FitnessResult> out) {
   for (std::size_t p = 0; p < n_policies; ++p) {
     double sum = 0.0;
     std::size_t ok = 0;
     for (std::size_t s = 0; s < n_states; ++s) {
       sum += returns[p * n_states + s];
+      if (!shaping.empty()) sum -= shaping[p * n_states + s];
       ok += success[p * n_states + s];
     }
     sum -= failure_penalty * static_cast<double>(n_states - ok);
@@ -134,12 +144,15 @@ class ModelEngine final : public FitnessEngine {
 
   const policy::PlantSpec& spec() const override { return spec_; }
   std::uint64_t evaluations() const override { return evaluations_.load(); }
+  std::span<const double> rollout_returns() const override { return returns_; }
+  std::span<const unsigned char> rollout_success() const override { return success_; }
 
   void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) override {
     check_batch(spec_, policies, out);
     const std::size_t n_states = static_cast<std::size_t>(starts_.n);
     const std::size_t blocks = (n_states + static_cast<std::size_t>(r_.block) - 1) / static_cast<std::size_t>(r_.block);
     returns_.assign(policies.size() * n_states, 0.0);
+    shaping_.assign(r_.goal_shaping > 0 ? policies.size() * n_states : 0, 0.0);
     success_.assign(policies.size() * n_states, 0);
     // Scratch for the largest policy, grown here (outside the rollout loop).
     std::size_t scratch = 0;
@@ -153,9 +166,9 @@ class ModelEngine final : public FitnessEngine {
       const std::size_t first = b * static_cast<std::size_t>(r_.block);
       const std::size_t n = std::min(static_cast<std::size_t>(r_.block), n_states - first);
       rollout(*policies[p], first, n, workers_[static_cast<std::size_t>(worker)], &returns_[p * n_states + first],
-              &success_[p * n_states + first]);
+              shaping_.empty() ? nullptr : &shaping_[p * n_states + first], &success_[p * n_states + first]);
     });
-    reduce(returns_, success_, policies.size(), n_states, r_.failure_penalty, out);
+    reduce(returns_, shaping_, success_, policies.size(), n_states, r_.failure_penalty, out);
     evaluations_ += policies.size();
   }
 
@@ -176,11 +189,12 @@ class ModelEngine final : public FitnessEngine {
     return w;
   }
 
-  // T steps of n start states under one policy. No allocation.
+  // T steps of n start states under one policy (shaping: null when off). No allocation.
   void rollout(const policy::CompiledPolicy& pol, std::size_t first, std::size_t n, Worker& w, double* ret,
-               unsigned char* success) const {
+               double* shaping, unsigned char* success) const {
     std::copy_n(starts_.model.begin() + static_cast<std::ptrdiff_t>(first * ss_), n * ss_, w.cur.begin());
     std::fill(ret, ret + n, 0.0);
+    if (shaping != nullptr) std::fill(shaping, shaping + n, 0.0);
     double discount = 1.0;
     double* cur = w.cur.data();
     double* next = w.next.data();
@@ -188,6 +202,16 @@ class ModelEngine final : public FitnessEngine {
       pol.evaluate_batch(cur, n, ss_, w.actions.data(), w.scratch);
       model_->step(*w.ws, static_cast<int>(n), cur, w.actions.data(), next, w.rewards.data());
       for (std::size_t i = 0; i < n; ++i) ret[i] += discount * w.rewards[i];
+      if (shaping != nullptr) {
+        // Cart-pole model state: theta, theta_dot, rho, rho_dot. A rollout absorbed at
+        // the data's edge pays the full cost: where it stopped is no achievement (a
+        // policy could otherwise leave the data fast near the top and rest there).
+        for (std::size_t i = 0; i < n; ++i) {
+          if (w.rewards[i] >= 0) continue;
+          const double* o = next + i * ss_;
+          shaping[i] += discount * r_.goal_shaping * (model_->absorbed(o) ? 1.0 : tip_cost(o[0], o[2]));
+        }
+      }
       discount *= r_.gamma;
       std::swap(cur, next);
     }
@@ -203,6 +227,7 @@ class ModelEngine final : public FitnessEngine {
   std::size_t as_ = 0;
   std::vector<Worker> workers_;
   std::vector<double> returns_;
+  std::vector<double> shaping_;  // goal shaping costs, empty when off
   std::vector<unsigned char> success_;
   std::atomic<std::uint64_t> evaluations_{0};
 };
@@ -237,18 +262,21 @@ class RealEngine final : public FitnessEngine {
 
   const policy::PlantSpec& spec() const override { return spec_; }
   std::uint64_t evaluations() const override { return evaluations_.load(); }
+  std::span<const double> rollout_returns() const override { return returns_; }
+  std::span<const unsigned char> rollout_success() const override { return success_; }
 
   void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) override {
     check_batch(spec_, policies, out);
     const auto n_states = static_cast<std::size_t>(starts_.n);
     returns_.assign(policies.size() * n_states, 0.0);
+    shaping_.assign(policies.size() * n_states, 0.0);
     success_.assign(policies.size() * n_states, 0);
     pool_.run(policies.size() * n_states, [&](std::size_t task, int worker) {
       const std::size_t p = task / n_states;
       const std::size_t s = task % n_states;
-      rollout(*policies[p], s, workers_[static_cast<std::size_t>(worker)], returns_[task], success_[task]);
+      rollout(*policies[p], s, workers_[static_cast<std::size_t>(worker)], returns_[task], shaping_[task], success_[task]);
     });
-    reduce(returns_, success_, policies.size(), n_states, r_.failure_penalty, out);
+    reduce(returns_, shaping_, success_, policies.size(), n_states, r_.failure_penalty, out);
     evaluations_ += policies.size();
   }
 
@@ -258,16 +286,20 @@ class RealEngine final : public FitnessEngine {
     std::vector<double> inputs, window_next, obs, action;
   };
 
-  void rollout(const policy::CompiledPolicy& pol, std::size_t s, Worker& w, double& ret, unsigned char& success) const {
+  void rollout(const policy::CompiledPolicy& pol, std::size_t s, Worker& w, double& ret, double& shaping,
+               unsigned char& success) const {
     const std::span<const double> full(&starts_.full[s * starts_.full_size], starts_.full_size);
     plant_->set_full_state(*w.state, full, splitmix(seed_ ^ splitmix(s + 1)));
     std::copy_n(&starts_.model[s * spec_.inputs.size()], spec_.inputs.size(), w.inputs.begin());
     double discount = 1.0;
     ret = 0.0;
+    shaping = 0.0;
     for (int t = 0; t < r_.horizon; ++t) {
       pol.evaluate(w.inputs, w.action);
       const plants::StepResult res = plant_->step(*w.state, w.action, w.obs);
       ret += discount * res.reward;
+      // Cart-pole observation: theta, theta_dot, rho, rho_dot.
+      if (r_.goal_shaping > 0 && res.reward < 0) shaping += discount * r_.goal_shaping * tip_cost(w.obs[0], w.obs[2]);
       discount *= r_.gamma;
       if (ib_) {
         // Shift the window one lag older, then the new observation at lag 0.
@@ -289,6 +321,7 @@ class RealEngine final : public FitnessEngine {
   std::vector<int> obs_to_input_;
   std::vector<Worker> workers_;
   std::vector<double> returns_;
+  std::vector<double> shaping_;  // goal shaping costs (zeros when off)
   std::vector<unsigned char> success_;
   std::atomic<std::uint64_t> evaluations_{0};
 };
@@ -312,6 +345,11 @@ ResolvedSetup resolve(const FitnessSetup& setup) {
     throw std::invalid_argument("failure_penalty: only the cart-pole has a goal to end in");
   }
   r.failure_penalty = setup.failure_penalty;
+  if (!(setup.goal_shaping >= 0) || !std::isfinite(setup.goal_shaping)) {
+    throw std::invalid_argument("goal_shaping must be >= 0, got " + std::to_string(setup.goal_shaping));
+  }
+  if (!cart && setup.goal_shaping != 0) throw std::invalid_argument("goal_shaping: only the cart-pole has a pole to raise");
+  r.goal_shaping = setup.goal_shaping;
   r.threads = setup.threads > 0 ? setup.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   // Equal blocks of at most kMaxBlock states: depends on n_states only.
   const int blocks = (r.n_states + kMaxBlock - 1) / kMaxBlock;

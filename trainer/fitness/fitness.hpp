@@ -66,6 +66,13 @@ struct FitnessSetup {
   // once from the return of every rollout that does not end in the goal. Discounting
   // makes a late fall nearly free in F (gamma^250 = 0.22); this prices not holding.
   double failure_penalty = 0;
+  // Beyond the paper (cart-pole only; 0, the default, is the paper's F): every step
+  // outside the goal also costs goal_shaping * (1 - exp(-d^2 / 2)) discounted, with d
+  // the distance of the pole's tip (length 1 m) from where it is upright over the
+  // track's centre. The paper's reward is -1 outside the goal whatever the state, so a
+  // start from which a policy never reaches the goal scores the same whatever it does
+  // there: a plateau the search cannot climb. The tip distance gives it a slope.
+  double goal_shaping = 0;
 };
 
 class FitnessEngine {
@@ -76,6 +83,12 @@ class FitnessEngine {
   virtual void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) = 0;
   // Policy evaluations of F so far (one per policy per evaluate()).
   virtual std::uint64_t evaluations() const = 0;
+  // The rollouts of the last evaluate(), policy-major (policy i, start state s at
+  // i * n_states + s): the discounted return (failure_penalty and goal_shaping not
+  // counted, the paper's return) and
+  // whether the rollout ended in the goal (cart-pole; always 0 on the IB).
+  virtual std::span<const double> rollout_returns() const = 0;
+  virtual std::span<const unsigned char> rollout_success() const = 0;
 };
 
 std::unique_ptr<FitnessEngine> make_fitness_engine(const FitnessSetup& setup);
@@ -88,6 +101,7 @@ struct ResolvedSetup {
   int threads = 0;
   int block = 0;  // start states per task
   double failure_penalty = 0;
+  double goal_shaping = 0;
 };
 ResolvedSetup resolve(const FitnessSetup& setup);
 

@@ -203,6 +203,9 @@ class CartpoleModel final : public WorldModel {
   bool in_goal(const double* state) const override {
     return std::abs(state[0]) < kGoal && std::abs(state[2]) < kGoal;
   }
+  bool absorbed(const double* state) const override {
+    return support_.clip && support_.absorb && !support_.inside(state);
+  }
 
   double flops_per_step() const override {
     double f = reward_ != CartpoleReward::kExact ? fused_goal_.flops_per_sample() : 0.0;

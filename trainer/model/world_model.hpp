@@ -86,6 +86,9 @@ class WorldModel {
                     double* next, double* rewards) const = 0;
   // The paper's cart-pole success: the state is in the goal region. IB: always false.
   virtual bool in_goal(const double* state) const = 0;
+  // Whether the state has left the data the model was trained on and is absorbed there
+  // (a failed rollout that stays put; models that clip or have no support: never).
+  virtual bool absorbed(const double* /*state*/) const { return false; }
   // Floating-point operations of one step of one state (network products only).
   virtual double flops_per_step() const = 0;
 

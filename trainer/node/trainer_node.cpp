@@ -338,6 +338,10 @@ void check_config(const TrainerNodeConfig& c) {
     throw std::invalid_argument("failure_penalty must be >= 0, got " + num(c.failure_penalty));
   }
   if (c.failure_penalty > 0 && c.plant != "cartpole") throw std::invalid_argument("failure_penalty: only the cart-pole has a goal to end in");
+  if (!(c.goal_shaping >= 0) || !std::isfinite(c.goal_shaping)) {
+    throw std::invalid_argument("goal_shaping must be >= 0, got " + num(c.goal_shaping));
+  }
+  if (c.goal_shaping > 0 && c.plant != "cartpole") throw std::invalid_argument("goal_shaping: only the cart-pole has a pole to raise");
   if (c.until_live_success < 0) throw std::invalid_argument("until_live_success must be >= 0 (0: the planned rounds only)");
   if (c.until_live_success > 0) {
     if (c.plant != "cartpole") throw std::invalid_argument("until_live_success: only the cart-pole has a goal to hold");
@@ -561,6 +565,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   fs_setup.seed = cfg.seed;
   fs_setup.threads = cfg.threads;
   fs_setup.failure_penalty = cfg.failure_penalty;
+  fs_setup.goal_shaping = cfg.goal_shaping;
   if (cfg.plant == "ib") {
     fs_setup.data_path = data_path;  // the IB's start states
     fs_setup.ib_starts = cfg.ib_starts;
@@ -598,6 +603,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
                            {"seed", cfg.seed}, {"states", "train"}};
     if (cfg.plant == "ib") fitness["ib_starts"] = cfg.ib_starts;
     if (cfg.failure_penalty > 0) fitness["failure_penalty"] = cfg.failure_penalty;
+    if (cfg.goal_shaping > 0) fitness["goal_shaping"] = cfg.goal_shaping;
     return nlohmann::json{{"method", cfg.method}, {"seed", cfg.seed}, {"round", round}, {"evaluations", evaluations},
                           {"model_fitness", best_fitness}, {"data", data_path}, {"data_rows", data.rows},
                           {"data_fingerprint", std::to_string(dataset_fingerprint(data))}, {"model", model_path},

@@ -98,6 +98,7 @@ struct TrainerNodeConfig {
   int horizon = 0;               // 0 = the paper's (cart-pole 500)
   std::string ib_starts = "window";  // IB start rows: window (paper), reset, mixed (FitnessSetup)
   double failure_penalty = 0;    // cart-pole, beyond the paper: FitnessSetup::failure_penalty (0: the paper's F)
+  double goal_shaping = 0;       // cart-pole, beyond the paper: FitnessSetup::goal_shaping (0: the paper's F)
   int threads = 0;               // 0 = all cores
   // Live selection (beyond the paper; DDS only). The node always follows each published
   // version's live penalty on the observation topic (live_tracker.hpp; summary "live").
