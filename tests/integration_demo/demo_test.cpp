@@ -50,7 +50,9 @@ DemoRun run_demo(const fs::path& dir, int domain, const std::string& args) {
 // quick plan's final policies measured 150.6 and 155.6 (docs/notes/node.md).
 TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
   const fs::path dir = fs::temp_directory_path() / ("fuzzyrl_demo_test_" + std::to_string(::getpid()));
-  const DemoRun run = run_demo(dir, 210, "--quick");
+  // --extra-swarm fresh: the extra rounds (if any) run a swarm of their own, checked
+  // in the trainer's events below (the plan's default continues the planned one).
+  const DemoRun run = run_demo(dir, 210, "--quick --extra-swarm fresh");
   ASSERT_EQ(run.rc, 0) << run.err;
   const auto report = nlohmann::json::parse(slurp(dir / "out.json"));
   ASSERT_TRUE(report.is_object());
@@ -95,6 +97,18 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
 
   // The run folder: data, model, every published policy with its provenance.
   const fs::path t = dir / "run" / "trainer";
+  // The planned rounds continue lineage 0; the extra rounds are lineage 1's, a fresh swarm.
+  {
+    std::ifstream events(t / "events.jsonl");
+    int searches = 0;
+    for (std::string line; std::getline(events, line);) {
+      const auto e = nlohmann::json::parse(line);
+      if (e["event"] != "search") continue;
+      ++searches;
+      EXPECT_EQ(e["lineage"].get<int>(), e["round"].get<int>() < 4 ? 0 : 1) << line;
+    }
+    EXPECT_EQ(searches, report["trainer"]["rounds"].get<int>());
+  }
   EXPECT_TRUE(fs::exists(t / "data.csv"));
   EXPECT_TRUE(fs::exists(t / "model.json"));
   EXPECT_TRUE(fs::exists(t / "trainer.log"));

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -254,6 +255,41 @@ TEST_F(TrainerNodeOffline, FpsrlRestartsAStalledSwarmFromItsBest) {
   EXPECT_EQ(summary["restarts"].get<int>(), stalls);
 }
 
+// best_lineage_after: the lineages take the first rounds in turn, then every round
+// continues the one whose best model fitness leads at that moment.
+TEST_F(TrainerNodeOffline, FpsrlContinuesTheBestLineageAfterTheTurns) {
+  auto c = tiny("cartpole", make_data("cartpole", 6, 30));
+  c.method = "fpsrl";
+  c.rules = 2;
+  c.particles = 4;
+  c.iterations = 2;
+  c.rounds = 7;
+  c.lineages = 3;
+  c.best_lineage_after = 3;
+  run_trainer(c, {});
+  std::ifstream events(fs::path(c.run_dir) / "events.jsonl");
+  std::vector<std::size_t> lineage_of;
+  std::vector<double> best_of(3, -std::numeric_limits<double>::infinity());
+  for (std::string line; std::getline(events, line);) {
+    const auto e = nlohmann::json::parse(line);
+    if (e["event"] != "search") continue;
+    const auto round = lineage_of.size();
+    const auto lin = e["lineage"].get<std::size_t>();
+    if (round < 3) {
+      EXPECT_EQ(lin, round) << "the first rounds take turns";
+    } else {
+      const auto leader = static_cast<std::size_t>(std::max_element(best_of.begin(), best_of.end()) - best_of.begin());
+      EXPECT_EQ(lin, leader) << "round " << round << " continues the leading lineage";
+    }
+    best_of[lin] = std::max(best_of[lin], e["round_model_fitness"].get<double>());
+    lineage_of.push_back(lin);
+  }
+  ASSERT_EQ(lineage_of.size(), 7u);
+  // It needs lineages to choose from.
+  c.lineages = 1;
+  EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
+}
+
 TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
   auto c = tiny("cartpole", "unused.csv");
   c.method = "nope";
@@ -310,6 +346,11 @@ TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
   c = tiny("cartpole", "unused.csv");
   c.until_live_success = -1;
   expect_refused(c, "until_live_success");
+  // A fresh swarm for the extra rounds needs extra rounds (and FPSRL).
+  c = tiny("cartpole", "unused.csv");
+  c.method = "fpsrl";
+  c.fresh_extra_swarm = true;
+  expect_refused(c, "fresh_extra_swarm");
   // The fitness terms beyond the paper: cart-pole only, never negative.
   c = tiny("cartpole", "unused.csv");
   c.goal_shaping = -1;

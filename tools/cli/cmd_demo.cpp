@@ -89,6 +89,7 @@ struct DemoOptions {
   int until_live_success = -1;  // cart-pole: -1 the plan's (full 5, quick 2), 0 off
   double failure_penalty = -1;  // cart-pole: -1 the plan's
   double goal_shaping = -1;     // cart-pole: -1 the plan's
+  std::string extra_swarm;      // cart-pole: "fresh" or "continue"; empty: the plan's
 };
 
 // Sizes of one demo run.
@@ -121,6 +122,12 @@ struct DemoPlan {
   double failure_penalty = 50;
   // The trainer's --goal-shaping (beyond the paper): 0 here.
   double goal_shaping = 0;
+  // Whether the extra rounds run a fresh swarm (the trainer's --fresh-extra-swarm)
+  // instead of continuing the planned one. By the end of the planned 100,000
+  // evaluations one swarm has mostly stalled and where it stalls varies widely with its
+  // seed, so a second draw looked worth more than more of the first; in four full demos
+  // it was not better (docs/notes/node.md, session 7), so the plan continues.
+  bool fresh_extra_swarm = false;
   double search_s = 360;
   int watch_episodes = 5;   // complete episodes under the final policy, after the trainer
   double deadline_s = 570;  // everything, hard bound
@@ -457,6 +464,13 @@ void run_demo(const DemoOptions& o) {
     if (ib && o.failure_penalty > 0) throw UserError("--failure-penalty: the IB has no goal to end in (cart-pole only)");
     plan.failure_penalty = o.failure_penalty;
   }
+  if (!o.extra_swarm.empty()) {
+    if (o.extra_swarm != "fresh" && o.extra_swarm != "continue") {
+      throw UserError("--extra-swarm: '" + o.extra_swarm + "' is neither fresh nor continue");
+    }
+    if (ib) throw UserError("--extra-swarm: the IB demo has no extra rounds (cart-pole only)");
+    plan.fresh_extra_swarm = o.extra_swarm == "fresh";
+  }
   if (o.goal_shaping >= 0) {
     if (ib && o.goal_shaping > 0) throw UserError("--goal-shaping: the IB has no pole to raise (cart-pole only)");
     plan.goal_shaping = o.goal_shaping;
@@ -560,6 +574,7 @@ void run_demo(const DemoOptions& o) {
   }
   if (plan.failure_penalty > 0) targs.insert(targs.end(), {"--failure-penalty", std::to_string(plan.failure_penalty)});
   if (plan.goal_shaping > 0) targs.insert(targs.end(), {"--goal-shaping", std::to_string(plan.goal_shaping)});
+  if (plan.fresh_extra_swarm && plan.until_live_success > 0 && plan.method == "fpsrl") targs.push_back("--fresh-extra-swarm");
   if (plan.until_live_success > 0) targs.insert(targs.end(), {"--until-live-success", std::to_string(plan.until_live_success)});
   if (o.live_episodes > 0) targs.insert(targs.end(), {"--live-episodes", std::to_string(o.live_episodes)});
   if (o.aggregate_every > 0 && !ib) targs.insert(targs.end(), {"--aggregate-every", std::to_string(o.aggregate_every)});
@@ -893,6 +908,9 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
                   "cart-pole: the trainer's model fitness charges this per start state not ending in the goal (beyond "
                   "the paper; default: 50, quick 0)")
       ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--extra-swarm", o->extra_swarm,
+                  "cart-pole: the extra rounds (--until-live-success) run a fresh swarm or continue the planned one "
+                  "(fresh or continue; default: continue)");
   cmd->add_option("--goal-shaping", o->goal_shaping,
                   "cart-pole: the trainer's model fitness also charges this weight x the pole tip's distance cost for "
                   "every step outside the goal (beyond the paper; trainer run --goal-shaping; default: 0)")

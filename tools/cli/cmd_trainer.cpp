@@ -58,6 +58,13 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
                   "(1: one swarm through all rounds)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--best-lineage-after", c.best_lineage_after,
+                  "FPSRL with --lineages > 1: after this many rounds in turn, every further round continues the lineage "
+                  "with the best model fitness (0: the lineages take turns throughout)")
+      ->capture_default_str();
+  cmd->add_flag("--fresh-extra-swarm", c.fresh_extra_swarm,
+                "FPSRL with --until-live-success: the extra rounds run a new swarm (fresh, its own seed) instead of "
+                "continuing the planned rounds' swarm");
   cmd->add_flag("--restart-stalled", c.restart_stalled,
                 "FPSRL: a lineage whose round improved its best by less than 0.1 % starts a fresh swarm from that best "
                 "for its next round");

@@ -375,6 +375,13 @@ void check_config(const TrainerNodeConfig& c) {
   parse_topology(c.topology);  // throws std::invalid_argument naming it
   if (c.n_states < 1) throw std::invalid_argument("n_states must be >= 1");
   if (c.lineages < 1) throw std::invalid_argument("lineages must be >= 1");
+  if (c.best_lineage_after < 0) throw std::invalid_argument("best_lineage_after must be >= 0 (0: lineages take turns throughout)");
+  if (c.best_lineage_after > 0 && c.lineages < 2) {
+    throw std::invalid_argument("best_lineage_after needs lineages >= 2 (it picks the best of them)");
+  }
+  if (c.fresh_extra_swarm && (c.until_live_success <= 0 || c.method != "fpsrl")) {
+    throw std::invalid_argument("fresh_extra_swarm needs method fpsrl and until_live_success (it is the extra rounds' swarm)");
+  }
   if (c.ib_starts != "window" && c.ib_starts != "reset" && c.ib_starts != "mixed") {
     throw std::invalid_argument("ib_starts: '" + c.ib_starts + "' is not one of window, reset, mixed");
   }
@@ -672,10 +679,12 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   // best and the active policy are scored again on the new model.
   nlohmann::json aggregations = nlohmann::json::array();
   // FPSRL: each lineage's best so far (a round continues its lineage from there).
-  std::vector<std::optional<policy::Policy>> lineage_best(static_cast<std::size_t>(cfg.lineages));
-  std::vector<double> lineage_fitness(static_cast<std::size_t>(cfg.lineages), -std::numeric_limits<double>::infinity());
-  std::vector<PsoSwarmState> lineage_swarm(static_cast<std::size_t>(cfg.lineages));  // each lineage's one swarm
-  std::vector<std::vector<double>> lineage_position(static_cast<std::size_t>(cfg.lineages));  // its best, encoded
+  // With fresh_extra_swarm the extra rounds are one more lineage, the last.
+  const auto n_lineages = static_cast<std::size_t>(cfg.lineages + (cfg.fresh_extra_swarm ? 1 : 0));
+  std::vector<std::optional<policy::Policy>> lineage_best(n_lineages);
+  std::vector<double> lineage_fitness(n_lineages, -std::numeric_limits<double>::infinity());
+  std::vector<PsoSwarmState> lineage_swarm(n_lineages);                // each lineage's one swarm
+  std::vector<std::vector<double>> lineage_position(n_lineages);       // its best, encoded
   int restarts = 0;
   auto maybe_aggregate = [&](int round) {
     if (!link || cfg.aggregate_every <= 0 || !explore_version || (round + 1) % cfg.aggregate_every != 0 || g_stop) return;
@@ -763,6 +772,14 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     const std::optional<LiveTracker::Stats> live = active_live();
     return !live || (live->episodes > 0 && live->success_streak == 0);
   };
+  // Which lineage a round continues: the extra rounds' own (fresh_extra_swarm), in
+  // turn, or in the tournament's second part the best so far (the first on a tie).
+  auto lineage_of_round = [&](int round) {
+    if (cfg.fresh_extra_swarm && round >= cfg.rounds) return static_cast<std::size_t>(cfg.lineages);
+    if (cfg.best_lineage_after == 0 || round < cfg.best_lineage_after) return static_cast<std::size_t>(round % cfg.lineages);
+    const auto planned_end = lineage_fitness.begin() + cfg.lineages;
+    return static_cast<std::size_t>(std::max_element(lineage_fitness.begin(), planned_end) - lineage_fitness.begin());
+  };
   auto round_label = [&](int round) {
     return std::to_string(round + 1) + (round < cfg.rounds ? "/" + std::to_string(cfg.rounds) : std::string(" (extra)"));
   };
@@ -779,7 +796,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
             (cfg.lineages > 1 ? " in " + std::to_string(cfg.lineages) + " lineages" : std::string()) + "; F~ over " + std::to_string(resolved.n_states) + " start states, horizon " +
             std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
     for (int round = 0; another_round(round); ++round) {
-      const auto lin = static_cast<std::size_t>(round % cfg.lineages);
+      const std::size_t lin = lineage_of_round(round);
       PsoConfig pso;
       pso.particles = static_cast<std::size_t>(cfg.particles);
       pso.max_iterations = static_cast<std::size_t>(cfg.iterations);
@@ -829,7 +846,9 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
       if (best && best_fitness > active_fitness + cfg.margin && may_replace_active(round)) {
         nlohmann::json prov = search_provenance(round);
         prov.update({{"rules", cfg.rules}, {"mirrored", mirrored}, {"particles", cfg.particles}, {"complexity", encoding.complexity()},
-                     {"lineages", cfg.lineages}, {"restart_stalled", cfg.restart_stalled}});
+                     {"lineages", cfg.lineages}, {"best_lineage_after", cfg.best_lineage_after},
+                     {"fresh_extra_swarm", cfg.fresh_extra_swarm},
+                     {"restart_stalled", cfg.restart_stalled}});
         const std::string outcome = publish(*best, prov);
         if (outcome == "live" || !link) active_fitness = best_fitness;
       }
