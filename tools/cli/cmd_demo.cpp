@@ -144,7 +144,6 @@ DemoPlan ib_plan(bool quick) {
   p.method = "fgprl";
   p.until_live_success = 0;  // the IB has no goal to hold (or to end in)
   p.failure_penalty = 0;
-  p.goal_shaping = 0;
   p.episode_steps = 100;
   p.states = 50;
   p.horizon = 100;

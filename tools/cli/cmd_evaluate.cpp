@@ -24,9 +24,8 @@ struct Options {
 
 // One CSV row per start state: where it started (cart-pole) and how its rollout
 // went, so a user can see which starts a policy fails from.
-void write_per_state(const Options& o, const trainer::ResolvedSetup& res, const trainer::FitnessEngine& engine) {
-  std::ofstream out(o.per_state);
-  if (!out) throw UserError("--per-state: cannot write '" + o.per_state + "'");
+void write_per_state(std::ofstream& out, const Options& o, const trainer::ResolvedSetup& res,
+                     const trainer::FitnessEngine& engine) {
   const bool cart = o.setup.plant == "cartpole";
   const std::vector<double> starts =
       cart ? trainer::cartpole_start_states(res.n_states, o.setup.seed, o.setup.states == "test") : std::vector<double>{};
@@ -61,6 +60,12 @@ void run(Options o) {
   } catch (const std::exception& e) {
     throw UserError(e.what());
   }
+  // Opened before the rollouts, so a bad path fails before the work.
+  std::ofstream per_state;
+  if (!o.per_state.empty()) {
+    per_state.open(o.per_state);
+    if (!per_state) throw UserError("--per-state: cannot write '" + o.per_state + "'");
+  }
   std::unique_ptr<trainer::FitnessEngine> engine;
   try {
     engine = trainer::make_fitness_engine(o.setup);
@@ -71,7 +76,7 @@ void run(Options o) {
   trainer::FitnessResult r;
   engine->evaluate(std::span<const policy::CompiledPolicy* const>(&p, 1), std::span<trainer::FitnessResult>(&r, 1));
   const trainer::ResolvedSetup res = trainer::resolve(o.setup);
-  if (!o.per_state.empty()) write_per_state(o, res, *engine);
+  if (!o.per_state.empty()) write_per_state(per_state, o, res, *engine);
   if (o.json) {
     nlohmann::json j{{"fitness", r.fitness},  {"penalty", -r.fitness}, {"success_rate", r.success_rate},
                      {"states", res.n_states}, {"set", o.setup.states}, {"horizon", res.horizon},

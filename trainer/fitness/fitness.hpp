@@ -84,9 +84,8 @@ class FitnessEngine {
   // Policy evaluations of F so far (one per policy per evaluate()).
   virtual std::uint64_t evaluations() const = 0;
   // The rollouts of the last evaluate(), policy-major (policy i, start state s at
-  // i * n_states + s): the discounted return (failure_penalty and goal_shaping not
-  // counted, the paper's return) and
-  // whether the rollout ended in the goal (cart-pole; always 0 on the IB).
+  // i * n_states + s): the paper's discounted return (failure_penalty and goal_shaping
+  // not counted) and whether the rollout ended in the goal (cart-pole; 0 on the IB).
   virtual std::span<const double> rollout_returns() const = 0;
   virtual std::span<const unsigned char> rollout_success() const = 0;
 };
