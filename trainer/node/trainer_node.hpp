@@ -73,14 +73,16 @@ struct TrainerNodeConfig {
   // (docs/notes/node.md); several lineages trade depth for that spread.
   int lineages = 1;
   // A tournament of lineages (FPSRL, with lineages > 1; 0: off): after this many rounds
-  // of taking turns, every further round (the extra rounds too) continues the lineage
-  // with the best model fitness. A swarm's fate shows early and it stalls late: the
-  // spread over seeds is wide, and one swarm gains little after ~50,000 evaluations.
+  // of taking turns, every further round (the extra rounds too, unless
+  // fresh_extra_swarm) continues the lineage with the best model fitness. Measured not
+  // better than one swarm: a swarm's standing after 20,000 evaluations did not predict
+  // where it ended (docs/notes/node.md, session 7).
   int best_lineage_after = 0;
   // With until_live_success (FPSRL): the extra rounds run a new swarm of their own (one
   // more lineage, fresh from its own seed) instead of continuing the planned rounds'
   // swarm, which has mostly stalled by then. A second draw, not more of the first; its
   // best replaces the active version only if it beats the best so far by the margin.
+  // Measured no better than continuing in four full demos (docs/notes/node.md).
   bool fresh_extra_swarm = false;
   // Restart a stalled swarm (FPSRL): when a round improved its lineage's best by less
   // than 0.1 % of its size, that lineage's next round starts a fresh swarm (its own
