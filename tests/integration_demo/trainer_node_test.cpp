@@ -189,6 +189,30 @@ TEST_F(TrainerNodeOffline, FgprlOnIbFromResetStarts) {
   }
 }
 
+// Pruning below the personal bests (the default) stops rollouts early and changes
+// nothing the search finds: the same published versions with the same fitness.
+TEST_F(TrainerNodeOffline, FpsrlPrunesWithoutChangingWhatItFinds) {
+  auto c = tiny("cartpole", make_data("cartpole", 6, 30));
+  c.method = "fpsrl";
+  c.rules = 2;
+  c.particles = 6;
+  c.iterations = 4;
+  c.rounds = 3;
+  c.horizon = 60;
+  const nlohmann::json pruned = run_trainer(c, {});
+  c.prune = false;
+  c.run_dir = (dir_ / "run2").string();
+  const nlohmann::json full = run_trainer(c, {});
+  EXPECT_GT(pruned["pruned_evaluations"].get<std::uint64_t>(), 0u) << pruned.dump(2);
+  EXPECT_EQ(full["pruned_evaluations"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(pruned["evaluations"], full["evaluations"]);
+  ASSERT_EQ(pruned["published"].size(), full["published"].size());
+  for (std::size_t k = 0; k < full["published"].size(); ++k) {
+    EXPECT_EQ(pruned["published"][k]["model_fitness"], full["published"][k]["model_fitness"]) << k;
+  }
+  EXPECT_EQ(pruned["best_model_fitness"], full["best_model_fitness"]);
+}
+
 TEST_F(TrainerNodeOffline, FpsrlLineagesTakeTheRoundsInTurn) {
   auto c = tiny("cartpole", make_data("cartpole", 6, 30));
   c.method = "fpsrl";

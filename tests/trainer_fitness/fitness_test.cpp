@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <new>
 #include <set>
 #include <span>
@@ -15,6 +16,7 @@
 #include "plants/plant.hpp"
 #include "rt_controller/policy/random_policy.hpp"
 #include "trainer/fitness/fitness.hpp"
+#include "trainer/pso/pso.hpp"
 
 // Counts heap allocations of this test binary (all threads).
 static std::atomic<long> g_allocations{0};
@@ -30,7 +32,9 @@ namespace fuzzyrl::trainer {
 namespace {
 
 // A model with random (untrained) networks: the engine's arithmetic is what is tested.
-std::shared_ptr<const WorldModel> random_model(const std::string& plant) {
+// `support` (cart-pole): a state leaving |theta_dot|, |rho|, |rho_dot| <= support is
+// absorbed there (0: no support box).
+std::shared_ptr<const WorldModel> random_model(const std::string& plant, double support = 0) {
   nlohmann::json nets;
   if (plant == "cartpole") {
     for (const char* n : {"d_theta", "d_theta_dot", "d_rho", "d_rho_dot"}) {
@@ -48,7 +52,11 @@ std::shared_ptr<const WorldModel> random_model(const std::string& plant) {
       nets[n] = network_to_json(net);
     }
   }
-  const nlohmann::json j{{"format", kModelFormat}, {"format_version", kModelFormatVersion}, {"plant", plant}, {"networks", nets}};
+  nlohmann::json j{{"format", kModelFormat}, {"format_version", kModelFormatVersion}, {"plant", plant}, {"networks", nets}};
+  if (support > 0) {
+    j["options"] = {{"reward", "exact"},
+                    {"support", {{"lo", {-4.0, -support, -support, -support}}, {"hi", {4.0, support, support, support}}, {"mode", "absorb"}}}};
+  }
   return parse_world_model(j.dump(), "random_model.json", plant);
 }
 
@@ -297,6 +305,127 @@ TEST(Fitness, IbResetStartsAreTrajectoryBeginnings) {
 
   EXPECT_THROW(ib_start_rows(d, 5, 3, false, "reset"), std::runtime_error);  // 8 trajectories < 2 x 5
   EXPECT_THROW(ib_start_rows(d, 2, 3, false, "resets"), std::invalid_argument);
+}
+
+// Floors (FitnessEngine::evaluate): a policy is stopped only when it certainly cannot
+// beat its floor, and every policy that is not stopped gets exactly its full F. Run on
+// a model whose support absorbs rollouts, with the failure penalty and goal shaping
+// on, so every term of the engine's ceiling is exercised.
+TEST(Fitness, FloorsStopOnlyPoliciesThatCannotBeatThem) {
+  for (const double support : {0.0, 0.6}) {
+    SCOPED_TRACE(support > 0 ? "absorbing support" : "no support");
+    const auto model = random_model("cartpole", support);
+    const auto pols = random_policies(policy::cartpole_spec(), 12);
+    FitnessSetup setup = cart_setup(2, 120);
+    setup.n_states = 50;  // one block of start states per policy
+    setup.failure_penalty = 3;
+    setup.goal_shaping = 0.5;
+    auto engine = make_model_fitness_engine(setup, model);
+    const auto full = run(*engine, pols);
+    std::vector<const policy::CompiledPolicy*> ptrs;
+    for (const auto& p : pols) ptrs.push_back(&p);
+    // Just below F (the policy beats it: must run to the end) and well above F.
+    std::vector<double> below, above;
+    for (const FitnessResult& r : full) {
+      ASSERT_LT(r.fitness, -10.0);  // these random policies mostly miss the goal
+      below.push_back(r.fitness - 1e-6);
+      above.push_back(0.5 * r.fitness);
+    }
+    std::vector<FitnessResult> out(pols.size());
+    engine->evaluate(ptrs, out, below);
+    for (std::size_t i = 0; i < pols.size(); ++i) {
+      EXPECT_FALSE(out[i].pruned) << "policy " << i;
+      EXPECT_EQ(out[i].fitness, full[i].fitness) << "policy " << i;
+      EXPECT_EQ(out[i].success_rate, full[i].success_rate) << "policy " << i;
+    }
+    EXPECT_EQ(engine->pruned_evaluations(), 0U);
+    engine->evaluate(ptrs, out, above);
+    for (std::size_t i = 0; i < pols.size(); ++i) {
+      EXPECT_TRUE(out[i].pruned) << "policy " << i;
+      EXPECT_EQ(out[i].fitness, -std::numeric_limits<double>::infinity());
+    }
+    EXPECT_EQ(engine->pruned_evaluations(), pols.size());
+    // Mixed in one batch: each policy answers to its own floor.
+    std::vector<double> mixed(pols.size());
+    for (std::size_t i = 0; i < pols.size(); ++i) mixed[i] = i % 2 == 0 ? below[i] : above[i];
+    engine->evaluate(ptrs, out, mixed);
+    for (std::size_t i = 0; i < pols.size(); ++i) {
+      EXPECT_EQ(out[i].pruned, i % 2 == 1) << "policy " << i;
+      if (i % 2 == 0) EXPECT_EQ(out[i].fitness, full[i].fitness) << "policy " << i;
+    }
+    EXPECT_THROW(engine->evaluate(ptrs, out, std::vector<double>(3, 0.0)), std::invalid_argument);
+  }
+}
+
+TEST(Fitness, RealEnginesAndTheIbScoreEveryPolicyInFull) {
+  const auto pols = random_policies(policy::cartpole_spec(), 2);
+  FitnessSetup setup = cart_setup(2, 50);
+  setup.n_states = 10;
+  setup.real = true;
+  auto engine = make_fitness_engine(setup);
+  const auto full = run(*engine, pols);
+  std::vector<const policy::CompiledPolicy*> ptrs{&pols[0], &pols[1]};
+  std::vector<FitnessResult> out(2);
+  engine->evaluate(ptrs, out, std::vector<double>{0.0, 0.0});  // floors no policy can beat
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_FALSE(out[i].pruned);
+    EXPECT_EQ(out[i].fitness, full[i].fitness);
+  }
+}
+
+// What the floors are for: a swarm that passes its personal bests as floors moves
+// exactly as one that scores every position in full, with fewer rollout steps.
+TEST(Fitness, ASwarmWithFloorsMovesExactlyAsWithout) {
+  const auto model = random_model("cartpole", 0.6);
+  const policy::PlantSpec& spec = policy::cartpole_spec();
+  FitnessSetup setup = cart_setup(2, 100);
+  setup.n_states = 20;
+  setup.failure_penalty = 3;
+  PsoBounds box{{-3, -3, -3, -3, 0.2, 0.2, 0.2, 0.2, -1, 0.1}, {3, 3, 3, 3, 3, 3, 3, 3, 1, 10}};
+  // One rule over the four inputs: centres, widths, output, alpha.
+  const auto decode = [&spec](std::span<const double> x) {
+    policy::Policy p;
+    p.plant = "cartpole";
+    policy::RuleBase base;
+    base.action = "force";
+    base.alpha = x[9];
+    policy::Rule rule;
+    rule.output = x[8];
+    for (std::size_t d = 0; d < 4; ++d) rule.dims.push_back({spec.inputs[d], x[d], x[4 + d]});
+    base.rules = {rule, rule};
+    base.rules[1].output = -x[8];
+    for (auto& dim : base.rules[1].dims) dim.center = -dim.center;
+    p.rule_bases.push_back(base);
+    return policy::CompiledPolicy::compile(p, spec);
+  };
+  const auto search = [&](bool floors, std::uint64_t& pruned) {
+    auto engine = make_model_fitness_engine(setup, model);
+    const PsoBatchFitness fitness = [&](std::span<const double> x, std::span<double> f) {
+      std::vector<policy::CompiledPolicy> compiled;
+      std::vector<const policy::CompiledPolicy*> ptrs;
+      for (std::size_t i = 0; i < f.size(); ++i) compiled.push_back(decode(x.subspan(i * 10, 10)));
+      for (const auto& c : compiled) ptrs.push_back(&c);
+      std::vector<FitnessResult> r(f.size());
+      engine->evaluate(ptrs, r, floors ? std::vector<double>(f.begin(), f.end()) : std::vector<double>{});
+      for (std::size_t i = 0; i < f.size(); ++i) f[i] = r[i].fitness;
+    };
+    PsoConfig pso;
+    pso.particles = 12;
+    pso.max_iterations = 15;
+    pso.seed = 5;
+    const PsoResult result = pso_maximize(box, fitness, pso);
+    pruned = engine->pruned_evaluations();
+    return result;
+  };
+  std::uint64_t pruned_with = 0, pruned_without = 0;
+  const PsoResult with = search(true, pruned_with);
+  const PsoResult without = search(false, pruned_without);
+  EXPECT_EQ(with.best_position, without.best_position);
+  EXPECT_EQ(with.best_fitness, without.best_fitness);
+  ASSERT_EQ(with.curve.size(), without.curve.size());
+  for (std::size_t k = 0; k < with.curve.size(); ++k) EXPECT_EQ(with.curve[k].best, without.curve[k].best) << k;
+  EXPECT_GT(pruned_with, 0U);
+  EXPECT_EQ(pruned_without, 0U);
 }
 
 TEST(Fitness, NoAllocationInTheRolloutLoop) {

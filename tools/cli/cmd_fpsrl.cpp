@@ -50,6 +50,7 @@ struct Options {
   int threads = 0;
   std::size_t baselines = 0;
   bool mirror = false;
+  bool prune = true;
   bool json = false;
 };
 
@@ -109,10 +110,14 @@ trainer::PolicyLayout make_layout(const Options& o, const policy::PlantSpec& spe
   return layout;
 }
 
-trainer::PolicyBatchFitness engine_fitness(trainer::FitnessEngine& engine) {
-  return [&engine](std::span<const policy::CompiledPolicy* const> policies, std::span<double> out) {
+// prune: the swarm's personal bests (in `out` on entry, pso.hpp) are the engine's
+// floors, so it stops rollouts that cannot beat them (exact, only faster).
+trainer::PolicyBatchFitness engine_fitness(trainer::FitnessEngine& engine, bool prune = false) {
+  return [&engine, prune](std::span<const policy::CompiledPolicy* const> policies, std::span<double> out) {
     std::vector<trainer::FitnessResult> results(policies.size());
-    engine.evaluate(policies, results);
+    std::vector<double> floors;
+    if (prune) floors.assign(out.begin(), out.end());
+    engine.evaluate(policies, results, floors);
     for (std::size_t i = 0; i < out.size(); ++i) out[i] = results[i].fitness;
   };
 }
@@ -198,7 +203,7 @@ void run(Options o) {
                o.plant.c_str(), o.rules, encoding->complexity(), encoding->dimension(), bounds_source.c_str());
   trainer::FpsrlResult result;
   try {
-    result = trainer::run_fpsrl(*encoding, *spec, engine_fitness(*model_engine), pso);
+    result = trainer::run_fpsrl(*encoding, *spec, engine_fitness(*model_engine, o.prune), pso);
   } catch (const std::invalid_argument& e) {
     throw UserError(e.what());
   }
@@ -246,6 +251,7 @@ void run(Options o) {
                          {"real_fitness", real.fitness},
                          {"complexity", encoding->complexity()},
                          {"evaluations", evaluations},
+                         {"pruned_evaluations", model_engine->pruned_evaluations()},
                          {"wall_s", wall_s},
                          {"search_s", search_s},
                          {"real_success_rate", real.success_rate},
@@ -298,6 +304,9 @@ const Registrar kRegistrar{"fpsrl", [](CLI::App& app) {
   cmd->add_flag("--mirror", o->mirror,
                 "Cart-pole: rules in mirrored pairs (rule k + N/2 = rule k with centres and output negated, the plant's "
                 "odd symmetry); the swarm tunes half the parameters, the policy keeps N rules and its complexity");
+  cmd->add_flag("--prune,!--no-prune", o->prune,
+                "Stop a particle's model rollouts once they can no longer beat its personal best (exact: the same "
+                "swarm, only faster; default on)");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { run(*o); });
 }};

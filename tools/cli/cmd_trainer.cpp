@@ -68,6 +68,9 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
   cmd->add_flag("--restart-stalled", c.restart_stalled,
                 "FPSRL: a lineage whose round improved its best by less than 0.1 % starts a fresh swarm from that best "
                 "for its next round");
+  cmd->add_flag("--prune,!--no-prune", c.prune,
+                "FPSRL: stop a particle's model rollouts once they can no longer beat its personal best (exact: the "
+                "same swarm, only faster; default on)");
   cmd->add_option("--iterations", c.iterations, "PSO iterations per round")->capture_default_str();
   cmd->add_option("--topology", c.topology, "PSO neighbourhood: ring or star")->capture_default_str();
   cmd->add_option("--search-seconds", c.search_seconds, "wall-time bound of the search (0: none)")->capture_default_str();

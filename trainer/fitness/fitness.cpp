@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -65,6 +66,7 @@ void reduce(std::span<const double> returns, std::span<const double> shaping, st
     sum -= failure_penalty * static_cast<double>(n_states - ok);
     out[p].fitness = sum / static_cast<double>(n_states);
     out[p].success_rate = static_cast<double>(ok) / static_cast<double>(n_states);
+    out[p].pruned = false;
   }
 }
 
@@ -79,6 +81,16 @@ void check_batch(const policy::PlantSpec& spec, std::span<const policy::Compiled
     if (policies[i]->input_count() != spec.inputs.size() || policies[i]->action_count() != spec.actions.size()) {
       throw std::invalid_argument("evaluate: policy " + std::to_string(i) + " is not compiled for plant '" + spec.name + "'");
     }
+  }
+}
+
+void check_floors(std::span<const policy::CompiledPolicy* const> policies, std::span<const double> floors) {
+  if (!floors.empty() && floors.size() != policies.size()) {
+    throw std::invalid_argument("evaluate: " + std::to_string(policies.size()) + " policies but " +
+                                std::to_string(floors.size()) + " floors");
+  }
+  for (const double f : floors) {
+    if (std::isnan(f)) throw std::invalid_argument("evaluate: a floor is NaN");
   }
 }
 
@@ -147,28 +159,48 @@ class ModelEngine final : public FitnessEngine {
   std::span<const double> rollout_returns() const override { return returns_; }
   std::span<const unsigned char> rollout_success() const override { return success_; }
 
-  void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) override {
+  using FitnessEngine::evaluate;
+  std::uint64_t pruned_evaluations() const override { return pruned_.load(); }
+
+  void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out,
+                std::span<const double> floors) override {
     check_batch(spec_, policies, out);
+    check_floors(policies, floors);
     const std::size_t n_states = static_cast<std::size_t>(starts_.n);
     const std::size_t blocks = (n_states + static_cast<std::size_t>(r_.block) - 1) / static_cast<std::size_t>(r_.block);
     returns_.assign(policies.size() * n_states, 0.0);
     shaping_.assign(r_.goal_shaping > 0 ? policies.size() * n_states : 0, 0.0);
     success_.assign(policies.size() * n_states, 0);
+    task_pruned_.assign(policies.size() * blocks, 0);
     // Scratch for the largest policy, grown here (outside the rollout loop).
     std::size_t scratch = 0;
     for (const policy::CompiledPolicy* p : policies) scratch = std::max(scratch, p->batch_scratch_size(static_cast<std::size_t>(r_.block)));
     for (Worker& w : workers_) {
       if (w.scratch.size() < scratch) w.scratch.resize(scratch);
     }
+    const bool prune = spec_.name == "cartpole" && !floors.empty();
     pool_.run(policies.size() * blocks, [&](std::size_t task, int worker) {
       const std::size_t p = task / blocks;
       const std::size_t b = task % blocks;
       const std::size_t first = b * static_cast<std::size_t>(r_.block);
       const std::size_t n = std::min(static_cast<std::size_t>(r_.block), n_states - first);
-      rollout(*policies[p], first, n, workers_[static_cast<std::size_t>(worker)], &returns_[p * n_states + first],
-              shaping_.empty() ? nullptr : &shaping_[p * n_states + first], &success_[p * n_states + first]);
+      // In sums of returns: F <= floor exactly when the summed returns are <= floor x n_states.
+      const double floor_sum = prune ? floors[p] * static_cast<double>(n_states) : -std::numeric_limits<double>::infinity();
+      task_pruned_[task] = rollout(*policies[p], first, n, floor_sum, workers_[static_cast<std::size_t>(worker)],
+                                   &returns_[p * n_states + first],
+                                   shaping_.empty() ? nullptr : &shaping_[p * n_states + first],
+                                   &success_[p * n_states + first])
+                               ? 1
+                               : 0;
     });
     reduce(returns_, shaping_, success_, policies.size(), n_states, r_.failure_penalty, out);
+    for (std::size_t p = 0; p < policies.size(); ++p) {
+      const auto begin = task_pruned_.begin() + static_cast<std::ptrdiff_t>(p * blocks);
+      if (std::find(begin, begin + static_cast<std::ptrdiff_t>(blocks), 1) == begin + static_cast<std::ptrdiff_t>(blocks)) continue;
+      out[p] = FitnessResult{-std::numeric_limits<double>::infinity(), 0.0, true};
+      std::fill_n(success_.begin() + static_cast<std::ptrdiff_t>(p * n_states), n_states, 0);
+      ++pruned_;
+    }
     evaluations_ += policies.size();
   }
 
@@ -189,12 +221,38 @@ class ModelEngine final : public FitnessEngine {
     return w;
   }
 
+  // The most these n rollouts can still sum to after a step that left the discount
+  // at `discount` with `steps_left` steps to go: what they have so far, and for every
+  // rollout absorbed at the data's edge its known rest (reward -1 and the full
+  // shaping weight at every step, the failure penalty unless frozen in the goal).
+  // The others may still earn 0 per step and end in the goal.
+  double ceiling(std::size_t n, const double* states, const double* ret, const double* shaping, double discount,
+                 int steps_left) const {
+    const double rest = r_.gamma == 1.0 ? discount * steps_left
+                                        : discount * (1.0 - std::pow(r_.gamma, steps_left)) / (1.0 - r_.gamma);
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      sum += ret[i];
+      if (shaping != nullptr) sum -= shaping[i];
+      const double* s = states + i * ss_;
+      if (!model_->absorbed(s)) continue;
+      sum -= rest * (1.0 + r_.goal_shaping);
+      if (!model_->in_goal(s)) sum -= r_.failure_penalty;
+    }
+    return sum;
+  }
+
   // T steps of n start states under one policy (shaping: null when off). No allocation.
-  void rollout(const policy::CompiledPolicy& pol, std::size_t first, std::size_t n, Worker& w, double* ret,
-               double* shaping, unsigned char* success) const {
+  // Returns true if it stopped early: the block alone can no longer sum above
+  // floor_sum (-inf: never stops).
+  bool rollout(const policy::CompiledPolicy& pol, std::size_t first, std::size_t n, double floor_sum, Worker& w,
+               double* ret, double* shaping, unsigned char* success) const {
     std::copy_n(starts_.model.begin() + static_cast<std::ptrdiff_t>(first * ss_), n * ss_, w.cur.begin());
     std::fill(ret, ret + n, 0.0);
     if (shaping != nullptr) std::fill(shaping, shaping + n, 0.0);
+    // Rounding between the closed-form rest and the step-by-step sums is ~1e-13 of a
+    // return; the margin keeps "certain" certain.
+    const double stop_below = floor_sum - 1e-9 * (1.0 + std::abs(floor_sum));
     double discount = 1.0;
     double* cur = w.cur.data();
     double* next = w.next.data();
@@ -214,8 +272,13 @@ class ModelEngine final : public FitnessEngine {
       }
       discount *= r_.gamma;
       std::swap(cur, next);
+      const int steps_left = r_.horizon - 1 - t;
+      if (steps_left > 0 && std::isfinite(floor_sum) && ceiling(n, cur, ret, shaping, discount, steps_left) < stop_below) {
+        return true;
+      }
     }
     for (std::size_t i = 0; i < n; ++i) success[i] = model_->in_goal(cur + i * ss_) ? 1 : 0;
+    return false;
   }
 
   const policy::PlantSpec& spec_;
@@ -229,7 +292,9 @@ class ModelEngine final : public FitnessEngine {
   std::vector<double> returns_;
   std::vector<double> shaping_;  // goal shaping costs, empty when off
   std::vector<unsigned char> success_;
+  std::vector<unsigned char> task_pruned_;  // per task of the last evaluate()
   std::atomic<std::uint64_t> evaluations_{0};
+  std::atomic<std::uint64_t> pruned_{0};
 };
 
 // ---------------------------------------------------------------------------
@@ -265,8 +330,13 @@ class RealEngine final : public FitnessEngine {
   std::span<const double> rollout_returns() const override { return returns_; }
   std::span<const unsigned char> rollout_success() const override { return success_; }
 
-  void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) override {
+  using FitnessEngine::evaluate;
+
+  // Scores every policy in full whatever the floors (the contract allows it).
+  void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out,
+                std::span<const double> floors) override {
     check_batch(spec_, policies, out);
+    check_floors(policies, floors);
     const auto n_states = static_cast<std::size_t>(starts_.n);
     returns_.assign(policies.size() * n_states, 0.0);
     shaping_.assign(policies.size() * n_states, 0.0);

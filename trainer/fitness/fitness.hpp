@@ -43,6 +43,9 @@ namespace fuzzyrl::trainer {
 struct FitnessResult {
   double fitness = 0;
   double success_rate = 0;
+  // Stopped early below its floor (see FitnessEngine::evaluate): fitness is -inf and
+  // success_rate 0, the rollouts were not finished.
+  bool pruned = false;
 };
 
 struct FitnessSetup {
@@ -80,12 +83,32 @@ class FitnessEngine {
   virtual ~FitnessEngine() = default;
   virtual const policy::PlantSpec& spec() const = 0;
   // out[i] = F(policies[i]). Every policy must be compiled for spec().
-  virtual void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) = 0;
-  // Policy evaluations of F so far (one per policy per evaluate()).
+  //
+  // floors (optional: empty, or one value per policy): the engine may stop policy i's
+  // rollouts as soon as it is certain that F(policies[i]) <= floors[i], and report it
+  // pruned (FitnessResult::pruned, fitness -inf). A particle swarm passes each
+  // particle's personal best: a position that cannot beat it changes nothing in the
+  // swarm, so its exact F is never needed and the search moves the same, bit for bit.
+  // Certain because every reward of the cart-pole model is <= 0 (the returns only
+  // fall as a rollout goes on; failure_penalty and goal_shaping only subtract), and a
+  // rollout absorbed at the data's edge costs a known amount from there to the end.
+  // Only the cart-pole model engine prunes; the IB model (whose learned costs could
+  // come out negative) and the real engines score every policy in full. With several
+  // blocks of start states per policy each block decides on its own share alone (the
+  // others can only lower F), which is still certain, only later.
+  virtual void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out,
+                        std::span<const double> floors) = 0;
+  void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) {
+    evaluate(policies, out, {});
+  }
+  // Policy evaluations of F so far (one per policy per evaluate(), pruned or not).
   virtual std::uint64_t evaluations() const = 0;
+  // Of those, the ones stopped early below their floor.
+  virtual std::uint64_t pruned_evaluations() const { return 0; }
   // The rollouts of the last evaluate(), policy-major (policy i, start state s at
   // i * n_states + s): the paper's discounted return (failure_penalty and goal_shaping
   // not counted) and whether the rollout ended in the goal (cart-pole; 0 on the IB).
+  // A pruned policy's rollouts hold where they stopped (a partial return, success 0).
   virtual std::span<const double> rollout_returns() const = 0;
   virtual std::span<const unsigned char> rollout_success() const = 0;
 };

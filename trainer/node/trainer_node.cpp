@@ -600,6 +600,15 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     engine->evaluate(ps, r);
     for (std::size_t i = 0; i < ps.size(); ++i) f[i] = r[i].fitness;
   };
+  // FPSRL's swarm hands each particle's personal best in f on entry (pso.hpp): the
+  // engine stops a rollout that can no longer beat it (exact, the swarm moves the same).
+  const PolicyBatchFitness swarm_batch = [&](std::span<const policy::CompiledPolicy* const> ps, std::span<double> f) {
+    if (!cfg.prune) return batch(ps, f);
+    std::vector<FitnessResult> r(ps.size());
+    const std::vector<double> floors(f.begin(), f.end());
+    engine->evaluate(ps, r, floors);
+    for (std::size_t i = 0; i < ps.size(); ++i) f[i] = r[i].fitness;
+  };
   std::optional<policy::Policy> best;
   double best_fitness = -std::numeric_limits<double>::infinity();
   std::uint64_t evaluations = 0;
@@ -808,7 +817,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
       // A restarted lineage (restart_stalled) starts its fresh swarm from its best.
       const bool restart = lineage_swarm[lin].empty() && !lineage_position[lin].empty();
       const double before = lineage_fitness[lin];
-      const FpsrlResult r = run_fpsrl(encoding, spec, batch, pso,
+      const FpsrlResult r = run_fpsrl(encoding, spec, swarm_batch, pso,
                                       restart ? std::span<const double>(lineage_position[lin]) : std::span<const double>(),
                                       &lineage_swarm[lin]);
       for (const auto& pt : r.search.curve) {
@@ -990,6 +999,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   std::ofstream(run.path("front.json")) << nlohmann::json{{"format", "fuzzyrl.front"}, {"format_version", 1}, {"plant", cfg.plant}, {"method", cfg.method}, {"points", front}}.dump(2) << "\n";
   summary["published"] = published;
   summary["evaluations"] = evaluations;
+  summary["pruned_evaluations"] = engine->pruned_evaluations();
   summary["rounds"] = rounds_done;
   if (cfg.method == "fpsrl") summary["restarts"] = restarts;
   summary["search_seconds"] = run.elapsed() - t_search;

@@ -89,6 +89,10 @@ struct TrainerNodeConfig {
   // seed) with the best position as one of its particles. A constricted swarm that has
   // collapsed onto one optimum does not leave it again (docs/notes/node.md).
   bool restart_stalled = false;
+  // FPSRL: stop a particle's model rollouts once they can no longer beat its personal
+  // best (FitnessEngine::evaluate's floors). Exact: the swarm, its policies and its
+  // curve's best are the same with it off; only the time differs.
+  bool prune = true;
   std::string topology = "ring"; // PSO neighbourhood: ring or star
   double search_seconds = 0.0;   // > 0: stop searching after this long
   // FPSRL on the IB: the inputs of each rule base from a feature lists file

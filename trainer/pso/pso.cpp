@@ -248,7 +248,9 @@ PsoResult pso_maximize(const PsoBounds& bounds, const PsoBatchFitness& fitness, 
                                   " of dimension " + std::to_string(bounds.dimension()));
     }
     if (PsoAccess::take_rescore(*state)) {
-      // A new objective: the remembered bests are scored on it before they lead again.
+      // A new objective: the remembered bests are scored on it before they lead again
+      // (no floors: the old values say nothing about the new objective).
+      std::fill(held->best_f.begin(), held->best_f.end(), -std::numeric_limits<double>::infinity());
       fitness(std::span<const double>(held->best_x), std::span<double>(held->best_f));
       for (double& f : held->best_f) {
         if (!std::isfinite(f)) f = -std::numeric_limits<double>::infinity();
@@ -264,6 +266,7 @@ PsoResult pso_maximize(const PsoBounds& bounds, const PsoBatchFitness& fitness, 
   Swarm& s = *held;
   std::size_t global_best = 0;
   while (true) {
+    s.fitness = s.best_f;  // on entry: each particle's floor (see PsoBatchFitness)
     fitness(std::span<const double>(s.x), std::span<double>(s.fitness));
     result.evaluations += s.n;
     ++result.iterations;

@@ -27,6 +27,12 @@
 // Fitness: one batch callback per iteration receives all positions (row-major,
 // particles x dimension) and fills one value per particle; it may use any number of
 // threads. A non-finite fitness (NaN, -inf) never becomes a personal best.
+// On entry each value holds that particle's personal best (its floor; -inf before it
+// has one, and when the bests themselves are rescored). A value that does not beat
+// the floor changes nothing in the swarm but the curve's mean, so a callback may stop
+// scoring a position as soon as it is certain not to beat it and write -inf (the
+// fitness engine's floors, trainer/fitness/fitness.hpp); callbacks that ignore the
+// entry values are unaffected.
 //
 // Randomness: particle i draws from its own stream, seeded from the master seed and
 // i (SplitMix64), never from a global generator. The same seed, bounds, config and
@@ -82,7 +88,7 @@ struct PsoCurvePoint {
   std::uint64_t evaluations = 0;  // cumulative
   double seconds = 0.0;           // wall time since the start
   double best = 0.0;              // best fitness found so far
-  double mean = 0.0;              // mean finite fitness of this iteration's swarm
+  double mean = 0.0;              // mean finite fitness of this iteration's swarm (pruned ones not counted)
 };
 
 enum class PsoStop { kIterations, kEvaluations, kSeconds };
