@@ -80,6 +80,10 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
   ASSERT_TRUE(goal.is_object()) << report.dump(2);
   EXPECT_EQ(goal["episodes"].get<int>(), 2);
   EXPECT_EQ(report["trainer"]["rounds"].get<int>(), 4 + goal["extra_rounds"].get<int>());
+  // The search stopped rollouts that could not beat their particle's best, over all the
+  // models the rounds retrained (the count survives the engines' replacement).
+  EXPECT_GT(report["trainer"]["pruned_evaluations"].get<std::uint64_t>(), 0u) << report.dump(2);
+  EXPECT_LT(report["trainer"]["pruned_evaluations"].get<std::uint64_t>(), report["trainer"]["evaluations"].get<std::uint64_t>());
   if (goal["met"].get<bool>()) {
     EXPECT_GE(goal["streak"].get<int>(), 2);
     bool seen = false;

@@ -105,14 +105,15 @@ struct DemoPlan {
   // evaluations did not help in the one run measured). The horizon is the paper's 500:
   // against 300 (half the CPU) it held the pole from more test states offline on three
   // demos' data and in two full demos (89 / 78 % against 80 / 69 %, docs/notes/node.md);
-  // 100,000 evaluations take about 3 minutes on two cores.
+  // 100,000 evaluations take about 2 minutes on two cores.
   int rules = 6, particles = 100, rounds = 10, iterations = 100, states = 50, horizon = 500;
   int model_epochs = 0, model_patience = 0;
   std::string topology = "ring";
   // After the planned rounds the trainer searches on until the active version has swung
   // up and held the pole in this many live episodes in a row (its --until-live-success),
-  // within search_s: the full run's 100,000 planned evaluations take about 180 s, so
-  // up to about 180 s more are left for the extra rounds before the deadline.
+  // within search_s: the full run's 100,000 planned evaluations take about 110 s (180 s
+  // before the fitness stopped rollouts that cannot beat their particle's best), so
+  // up to about 250 s more are left for the extra rounds before the deadline.
   int until_live_success = 5;
   // The trainer's --failure-penalty: the model fitness charges 50 per start state that
   // does not end in the goal (beyond the paper). Offline on three demos' data at the full
@@ -778,6 +779,7 @@ void run_demo(const DemoOptions& o) {
   }
   if (trainer_summary.is_object()) {
     report["trainer"] = {{"evaluations", trainer_summary["evaluations"]},
+                         {"pruned_evaluations", trainer_summary.value("pruned_evaluations", nlohmann::json(nullptr))},
                          {"best_model_fitness", trainer_summary["best_model_fitness"]},
                          {"published", trainer_summary["published"]}, {"recorded", trainer_summary.value("recorded", nlohmann::json(nullptr))},
                          {"rounds", trainer_summary.value("rounds", nlohmann::json(nullptr))},

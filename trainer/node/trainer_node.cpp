@@ -578,6 +578,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     fs_setup.ib_starts = cfg.ib_starts;
   }
   auto engine = make_model_fitness_engine(fs_setup, model);
+  std::uint64_t pruned_by_earlier_engines = 0;  // engines of the models retrained away
   const ResolvedSetup resolved = resolve(fs_setup);
   auto model_fitness = [&](const policy::Policy& p) {
     const auto c = policy::CompiledPolicy::compile(p, spec);
@@ -717,6 +718,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     data_path = path;
     model = std::move(retrained);
     model_path = retrained_path;
+    pruned_by_earlier_engines += engine->pruned_evaluations();
     engine = make_model_fitness_engine(fs_setup, model);
     const double old_best = best_fitness;
     if (cfg.method == "fpsrl") {
@@ -999,7 +1001,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   std::ofstream(run.path("front.json")) << nlohmann::json{{"format", "fuzzyrl.front"}, {"format_version", 1}, {"plant", cfg.plant}, {"method", cfg.method}, {"points", front}}.dump(2) << "\n";
   summary["published"] = published;
   summary["evaluations"] = evaluations;
-  summary["pruned_evaluations"] = engine->pruned_evaluations();
+  summary["pruned_evaluations"] = pruned_by_earlier_engines + engine->pruned_evaluations();
   summary["rounds"] = rounds_done;
   if (cfg.method == "fpsrl") summary["restarts"] = restarts;
   summary["search_seconds"] = run.elapsed() - t_search;
