@@ -8,6 +8,7 @@ Writes into RUN_DIR:
                       policy version, the swaps marked
   learning_curve.png  the trainer's best model fitness over evaluations (curve.csv)
   swingup.png         cart-pole: theta and rho over the best complete episode of the final policy
+                      that swings up (starts outside the goal, ends in it), else its best one
   trajectory.png      IB: consumption c and fatigue f over that episode
   rules.png           the final policy's membership functions, one panel per input
 """
@@ -142,7 +143,9 @@ def main(run):
         fig, ax = plt.subplots(figsize=(7, 4))
         ax.plot(ev, best, label="best so far")
         if any(m == m for m in mean):  # FGPRL writes no population mean (nan)
-            ax.plot(ev, mean, alpha=0.5, label="swarm mean")
+            # Positions that could not beat their particle's best are not scored in full
+            # (pruned), so this is the mean of the ones that were.
+            ax.plot(ev, mean, alpha=0.5, label="swarm mean (fully scored)")
         for p in report.get("trainer", {}).get("published", []):
             if "evaluations" in p and "model_fitness" in p:
                 ax.plot(p["evaluations"], p["model_fitness"], "r*", ms=10)
@@ -156,6 +159,11 @@ def main(run):
         plt.close(fig)
 
     cands = [e for e in episodes if e[2] == final and not e[4]] or [e for e in episodes if not e[4]]
+    if cartpole:
+        # A swing-up, not an episode that happened to start in the goal: the best of the
+        # ones that start outside it and end inside it, if there are any.
+        swings = [e for e in cands if abs(e[5][0]) >= 0.5 and abs(e[5][-1]) < 0.5 and abs(e[6][-1]) < 0.5]
+        cands = swings or cands
     if cands:
         e = min(cands, key=lambda e: e[3])
         t = np.arange(len(e[5])) * PERIOD
@@ -165,7 +173,8 @@ def main(run):
         fig, ax = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
         ax[0].plot(t, e[5])
         ax[0].set_ylabel(label_a)
-        ax[0].set_title(f"Episode {e[1]} under policy v{e[2]} (penalty {e[3]:.0f})")
+        start = f", from theta {e[5][0]:+.2f} rad" if cartpole else ""
+        ax[0].set_title(f"Episode {e[1]} under policy v{e[2]}{start} (penalty {e[3]:.0f})")
         ax[1].plot(t, e[6])
         ax[1].set_ylabel(label_b)
         if cartpole:
