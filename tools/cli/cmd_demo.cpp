@@ -90,6 +90,7 @@ struct DemoOptions {
   double failure_penalty = -1;  // cart-pole: -1 the plan's
   double goal_shaping = -1;     // cart-pole: -1 the plan's
   std::string extra_swarm;      // cart-pole: "fresh" or "continue"; empty: the plan's
+  int swarms = 0;               // cart-pole: independent swarms taking the rounds in turn; 0: the plan's
 };
 
 // Sizes of one demo run.
@@ -101,8 +102,7 @@ struct DemoPlan {
   // 6 rules in mirrored pairs: 28 parameters. At 100,000 evaluations they swing up
   // more start states than 4 rules (19 parameters), which stall earlier
   // (docs/notes/node.md); at the quick plan's 10,000, 4 rules are as good. The rounds
-  // are publish checks of one continuing swarm (a second lineage of another 100,000
-  // evaluations did not help in the one run measured). The horizon is the paper's 500:
+  // are publish checks of continuing swarms (`swarms` below). The horizon is the paper's 500:
   // against 300 (half the CPU) it held the pole from more test states offline on three
   // demos' data and in two full demos (89 / 78 % against 80 / 69 %, docs/notes/node.md);
   // 100,000 evaluations take about 2 minutes on two cores.
@@ -111,9 +111,10 @@ struct DemoPlan {
   std::string topology = "ring";
   // After the planned rounds the trainer searches on until the active version has swung
   // up and held the pole in this many live episodes in a row (its --until-live-success),
-  // within search_s: the full run's 100,000 planned evaluations take about 110 s (180 s
-  // before the fitness stopped rollouts that cannot beat their particle's best), so
-  // up to about 250 s more are left for the extra rounds before the deadline.
+  // within search_s: the full run's 100,000 planned evaluations take about 120 s live
+  // (180 s before the fitness stopped rollouts that cannot beat their particle's best),
+  // so up to about 240 s more are left for the extra rounds before the deadline. With
+  // that, 7 of 8 full runs met the rule (docs/notes/node.md, session 8).
   int until_live_success = 5;
   // The trainer's --failure-penalty: the model fitness charges 50 per start state that
   // does not end in the goal (beyond the paper). Offline on three demos' data at the full
@@ -129,6 +130,15 @@ struct DemoPlan {
   // seed, so a second draw looked worth more than more of the first; in four full demos
   // it was not better (docs/notes/node.md, session 7), so the plan continues.
   bool fresh_extra_swarm = false;
+  // Independent swarms taking the rounds in turn (the trainer's --lineages): each gets
+  // half the planned rounds (50,000 evaluations), the extra rounds go on in turn, the
+  // best of either is deployed. Every swarm's model fitness stops moving after about
+  // 50,000 evaluations, wherever its draw put it, so a second draw is worth more than
+  // the second half of the first: offline on one data set (five seeds) the test states
+  // held went from median 82 % to 89 %, and on the four seeds whose one-swarm demos
+  // took longest the rule was met in 4 of 4 (3 of 4 with one swarm), test states held
+  // median 93.5 % against 87.5 % (docs/notes/node.md, session 8).
+  int swarms = 2;
   double search_s = 360;
   int watch_episodes = 5;   // complete episodes under the final policy, after the trainer
   double deadline_s = 570;  // everything, hard bound
@@ -190,6 +200,7 @@ DemoPlan plan_for(const std::string& plant, bool quick) {
     // rounds take about 15 s): the test suite's run stays short.
     p.until_live_success = 2;
     p.failure_penalty = 0;
+    p.swarms = 1;  // 10,000 evaluations: too few to split
     // Enough episodes under the final policy for its mean to be worth comparing.
     p.watch_episodes = 8;
     p.deadline_s = 240;
@@ -471,6 +482,10 @@ void run_demo(const DemoOptions& o) {
     if (ib) throw UserError("--extra-swarm: the IB demo has no extra rounds (cart-pole only)");
     plan.fresh_extra_swarm = o.extra_swarm == "fresh";
   }
+  if (o.swarms > 0) {
+    if (ib && o.swarms > 1) throw UserError("--swarms: the IB demo runs FGPRL (cart-pole only)");
+    plan.swarms = o.swarms;
+  }
   if (o.goal_shaping >= 0) {
     if (ib && o.goal_shaping > 0) throw UserError("--goal-shaping: the IB has no pole to raise (cart-pole only)");
     plan.goal_shaping = o.goal_shaping;
@@ -575,6 +590,7 @@ void run_demo(const DemoOptions& o) {
   if (plan.failure_penalty > 0) targs.insert(targs.end(), {"--failure-penalty", std::to_string(plan.failure_penalty)});
   if (plan.goal_shaping > 0) targs.insert(targs.end(), {"--goal-shaping", std::to_string(plan.goal_shaping)});
   if (plan.fresh_extra_swarm && plan.until_live_success > 0 && plan.method == "fpsrl") targs.push_back("--fresh-extra-swarm");
+  if (plan.swarms > 1 && plan.method == "fpsrl") targs.insert(targs.end(), {"--lineages", std::to_string(plan.swarms)});
   if (plan.until_live_success > 0) targs.insert(targs.end(), {"--until-live-success", std::to_string(plan.until_live_success)});
   if (o.live_episodes > 0) targs.insert(targs.end(), {"--live-episodes", std::to_string(o.live_episodes)});
   if (o.aggregate_every > 0 && !ib) targs.insert(targs.end(), {"--aggregate-every", std::to_string(o.aggregate_every)});
@@ -912,6 +928,10 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
   cmd->add_option("--extra-swarm", o->extra_swarm,
                   "cart-pole: the extra rounds (--until-live-success) run a fresh swarm or continue the planned one "
                   "(fresh or continue; default: continue)");
+  cmd->add_option("--swarms", o->swarms,
+                  "cart-pole: independent swarms that take the planned rounds in turn, the best deployed (the "
+                  "trainer's --lineages; default: 2, quick 1)")
+      ->check(CLI::Range(1, 100));
   cmd->add_option("--goal-shaping", o->goal_shaping,
                   "cart-pole: the trainer's model fitness also charges this weight x the pole tip's distance cost for "
                   "every step outside the goal (beyond the paper; trainer run --goal-shaping; default: 0)")
