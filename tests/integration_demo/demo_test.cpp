@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -179,11 +180,13 @@ TEST(IntegrationDemo, IbQuickDemoSwapsAnFgprlPolicyLive) {
 // option, and leave no run folder behind.
 TEST(IntegrationDemo, RefusesOptionsItCannotHonour) {
   const fs::path dir = fs::path(::testing::TempDir()) / ("fuzzyrl_demo_refusals_" + std::to_string(::getpid()));
-  for (const char* args : {"--plant ib --swarms 2", "--extra-swarm sideways", "--plant ib --until-live-success 3"}) {
+  const std::pair<const char*, const char*> cases[] = {{"--plant ib --swarms 2", "--swarms"},
+                                                      {"--extra-swarm sideways", "--extra-swarm"},
+                                                      {"--plant ib --until-live-success 3", "--until-live-success"}};
+  for (const auto& [args, option] : cases) {
     const DemoRun run = run_demo(dir, 212, args);
     EXPECT_NE(run.rc, 0) << args;
-    const std::string option = std::string(args).substr(std::string(args).rfind("--"));
-    EXPECT_NE(run.err.find(option.substr(0, option.find(' '))), std::string::npos) << args << ": " << run.err;
+    EXPECT_NE(run.err.find(option), std::string::npos) << args << ": " << run.err;
     EXPECT_FALSE(fs::exists(dir / "run" / "trainer")) << args;
   }
   fs::remove_all(dir);

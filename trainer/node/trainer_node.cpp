@@ -596,19 +596,18 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
 
   std::ofstream curve(run.path("curve.csv"), std::ios::trunc);
   curve << "round,iteration,evaluations,seconds,best,mean\n";
-  const PolicyBatchFitness batch = [&](std::span<const policy::CompiledPolicy* const> ps, std::span<double> f) {
+  auto score = [&](std::span<const policy::CompiledPolicy* const> ps, std::span<double> f, bool with_floors) {
     std::vector<FitnessResult> r(ps.size());
-    engine->evaluate(ps, r);
+    engine->evaluate(ps, r, with_floors ? std::vector<double>(f.begin(), f.end()) : std::vector<double>{});
     for (std::size_t i = 0; i < ps.size(); ++i) f[i] = r[i].fitness;
+  };
+  const PolicyBatchFitness batch = [&](std::span<const policy::CompiledPolicy* const> ps, std::span<double> f) {
+    score(ps, f, false);
   };
   // FPSRL's swarm hands each particle's personal best in f on entry (pso.hpp): the
   // engine stops a rollout that can no longer beat it (exact, the swarm moves the same).
   const PolicyBatchFitness swarm_batch = [&](std::span<const policy::CompiledPolicy* const> ps, std::span<double> f) {
-    if (!cfg.prune) return batch(ps, f);
-    std::vector<FitnessResult> r(ps.size());
-    const std::vector<double> floors(f.begin(), f.end());
-    engine->evaluate(ps, r, floors);
-    for (std::size_t i = 0; i < ps.size(); ++i) f[i] = r[i].fitness;
+    score(ps, f, cfg.prune);
   };
   std::optional<policy::Policy> best;
   double best_fitness = -std::numeric_limits<double>::infinity();
