@@ -85,6 +85,13 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
   // models the rounds retrained (the count survives the engines' replacement).
   EXPECT_GT(report["trainer"]["pruned_evaluations"].get<std::uint64_t>(), 0u) << report.dump(2);
   EXPECT_LT(report["trainer"]["pruned_evaluations"].get<std::uint64_t>(), report["trainer"]["evaluations"].get<std::uint64_t>());
+  // A streak running when the search time is up is watched to its end: met then only
+  // after the full search time.
+  ASSERT_TRUE(goal["met_after_search_time"].is_boolean()) << goal.dump();
+  if (goal["met_after_search_time"].get<bool>()) {
+    EXPECT_TRUE(goal["met"].get<bool>()) << goal.dump();
+    EXPECT_GE(report["trainer"]["search_seconds"].get<double>(), 59.0) << report.dump(2);
+  }
   if (goal["met"].get<bool>()) {
     EXPECT_GE(goal["streak"].get<int>(), 2);
     bool seen = false;

@@ -9,6 +9,8 @@
 #include <set>
 #include <span>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -310,14 +312,16 @@ TEST(Fitness, IbResetStartsAreTrajectoryBeginnings) {
 // Floors (FitnessEngine::evaluate): a policy is stopped only when it certainly cannot
 // beat its floor, and every policy that is not stopped gets exactly its full F. Run on
 // a model whose support absorbs rollouts, with the failure penalty and goal shaping
-// on, so every term of the engine's ceiling is exercised.
+// on, so every term of the engine's ceiling is exercised. With 130 start states (three
+// blocks of 44) a floor of half of F is out of reach of any one block alone: the later
+// blocks must answer to what is left of it after the earlier ones.
 TEST(Fitness, FloorsStopOnlyPoliciesThatCannotBeatThem) {
-  for (const double support : {0.0, 0.6}) {
-    SCOPED_TRACE(support > 0 ? "absorbing support" : "no support");
+  for (const auto& [support, n_states] : {std::pair{0.0, 50}, std::pair{0.6, 50}, std::pair{0.6, 130}}) {
+    SCOPED_TRACE((support > 0 ? "absorbing support, " : "no support, ") + std::to_string(n_states) + " states");
     const auto model = random_model("cartpole", support);
     const auto pols = random_policies(policy::cartpole_spec(), 12);
     FitnessSetup setup = cart_setup(2, 120);
-    setup.n_states = 50;  // one block of start states per policy
+    setup.n_states = n_states;
     setup.failure_penalty = 3;
     setup.goal_shaping = 0.5;
     auto engine = make_model_fitness_engine(setup, model);
@@ -374,58 +378,62 @@ TEST(Fitness, RealEnginesAndTheIbScoreEveryPolicyInFull) {
 }
 
 // What the floors are for: a swarm that passes its personal bests as floors moves
-// exactly as one that scores every position in full, with fewer rollout steps.
+// exactly as one that scores every position in full, with fewer rollout steps: with
+// one block of start states per policy and with two.
 TEST(Fitness, ASwarmWithFloorsMovesExactlyAsWithout) {
-  const auto model = random_model("cartpole", 0.6);
-  const policy::PlantSpec& spec = policy::cartpole_spec();
-  FitnessSetup setup = cart_setup(2, 100);
-  setup.n_states = 20;
-  setup.failure_penalty = 3;
-  PsoBounds box{{-3, -3, -3, -3, 0.2, 0.2, 0.2, 0.2, -1, 0.1}, {3, 3, 3, 3, 3, 3, 3, 3, 1, 10}};
-  // One rule over the four inputs: centres, widths, output, alpha.
-  const auto decode = [&spec](std::span<const double> x) {
-    policy::Policy p;
-    p.plant = "cartpole";
-    policy::RuleBase base;
-    base.action = "force";
-    base.alpha = x[9];
-    policy::Rule rule;
-    rule.output = x[8];
-    for (std::size_t d = 0; d < 4; ++d) rule.dims.push_back({spec.inputs[d], x[d], x[4 + d]});
-    base.rules = {rule, rule};
-    base.rules[1].output = -x[8];
-    for (auto& dim : base.rules[1].dims) dim.center = -dim.center;
-    p.rule_bases.push_back(base);
-    return policy::CompiledPolicy::compile(p, spec);
-  };
-  const auto search = [&](bool floors, std::uint64_t& pruned) {
-    auto engine = make_model_fitness_engine(setup, model);
-    const PsoBatchFitness fitness = [&](std::span<const double> x, std::span<double> f) {
-      std::vector<policy::CompiledPolicy> compiled;
-      std::vector<const policy::CompiledPolicy*> ptrs;
-      for (std::size_t i = 0; i < f.size(); ++i) compiled.push_back(decode(x.subspan(i * 10, 10)));
-      for (const auto& c : compiled) ptrs.push_back(&c);
-      std::vector<FitnessResult> r(f.size());
-      engine->evaluate(ptrs, r, floors ? std::vector<double>(f.begin(), f.end()) : std::vector<double>{});
-      for (std::size_t i = 0; i < f.size(); ++i) f[i] = r[i].fitness;
+  for (const int n_states : {20, 100}) {
+    SCOPED_TRACE(std::to_string(n_states) + " states");
+    const auto model = random_model("cartpole", 0.6);
+    const policy::PlantSpec& spec = policy::cartpole_spec();
+    FitnessSetup setup = cart_setup(2, 100);
+    setup.n_states = n_states;
+    setup.failure_penalty = 3;
+    PsoBounds box{{-3, -3, -3, -3, 0.2, 0.2, 0.2, 0.2, -1, 0.1}, {3, 3, 3, 3, 3, 3, 3, 3, 1, 10}};
+    // One rule over the four inputs: centres, widths, output, alpha.
+    const auto decode = [&spec](std::span<const double> x) {
+      policy::Policy p;
+      p.plant = "cartpole";
+      policy::RuleBase base;
+      base.action = "force";
+      base.alpha = x[9];
+      policy::Rule rule;
+      rule.output = x[8];
+      for (std::size_t d = 0; d < 4; ++d) rule.dims.push_back({spec.inputs[d], x[d], x[4 + d]});
+      base.rules = {rule, rule};
+      base.rules[1].output = -x[8];
+      for (auto& dim : base.rules[1].dims) dim.center = -dim.center;
+      p.rule_bases.push_back(base);
+      return policy::CompiledPolicy::compile(p, spec);
     };
-    PsoConfig pso;
-    pso.particles = 12;
-    pso.max_iterations = 15;
-    pso.seed = 5;
-    const PsoResult result = pso_maximize(box, fitness, pso);
-    pruned = engine->pruned_evaluations();
-    return result;
-  };
-  std::uint64_t pruned_with = 0, pruned_without = 0;
-  const PsoResult with = search(true, pruned_with);
-  const PsoResult without = search(false, pruned_without);
-  EXPECT_EQ(with.best_position, without.best_position);
-  EXPECT_EQ(with.best_fitness, without.best_fitness);
-  ASSERT_EQ(with.curve.size(), without.curve.size());
-  for (std::size_t k = 0; k < with.curve.size(); ++k) EXPECT_EQ(with.curve[k].best, without.curve[k].best) << k;
-  EXPECT_GT(pruned_with, 0U);
-  EXPECT_EQ(pruned_without, 0U);
+    const auto search = [&](bool floors, std::uint64_t& pruned) {
+      auto engine = make_model_fitness_engine(setup, model);
+      const PsoBatchFitness fitness = [&](std::span<const double> x, std::span<double> f) {
+        std::vector<policy::CompiledPolicy> compiled;
+        std::vector<const policy::CompiledPolicy*> ptrs;
+        for (std::size_t i = 0; i < f.size(); ++i) compiled.push_back(decode(x.subspan(i * 10, 10)));
+        for (const auto& c : compiled) ptrs.push_back(&c);
+        std::vector<FitnessResult> r(f.size());
+        engine->evaluate(ptrs, r, floors ? std::vector<double>(f.begin(), f.end()) : std::vector<double>{});
+        for (std::size_t i = 0; i < f.size(); ++i) f[i] = r[i].fitness;
+      };
+      PsoConfig pso;
+      pso.particles = 12;
+      pso.max_iterations = 15;
+      pso.seed = 5;
+      const PsoResult result = pso_maximize(box, fitness, pso);
+      pruned = engine->pruned_evaluations();
+      return result;
+    };
+    std::uint64_t pruned_with = 0, pruned_without = 0;
+    const PsoResult with = search(true, pruned_with);
+    const PsoResult without = search(false, pruned_without);
+    EXPECT_EQ(with.best_position, without.best_position);
+    EXPECT_EQ(with.best_fitness, without.best_fitness);
+    ASSERT_EQ(with.curve.size(), without.curve.size());
+    for (std::size_t k = 0; k < with.curve.size(); ++k) EXPECT_EQ(with.curve[k].best, without.curve[k].best) << k;
+    EXPECT_GT(pruned_with, 0U);
+    EXPECT_EQ(pruned_without, 0U);
+  }
 }
 
 TEST(Fitness, NoAllocationInTheRolloutLoop) {

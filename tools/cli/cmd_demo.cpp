@@ -645,8 +645,11 @@ void run_demo(const DemoOptions& o) {
                      elapsed(), e["replaces"].dump().c_str(), e.value("replaced_live_penalty", 0.0),
                      e["reinstates"].dump().c_str(), e.value("live_penalty", 0.0), e["version"].dump().c_str());
       } else if (ev == "live_goal") {
+        const char* outcome = !e.value("met", false)                    ? "goal NOT reached in the search time"
+                              : e.value("met_after_search_time", false) ? "the pole swings up and stays up (the streak ended after the search time)"
+                                                                        : "the pole swings up and stays up";
         std::fprintf(stderr, "demo [%5.1fs] trainer: %s (v%s, %s live episodes in a row held the goal, %s extra rounds)\n",
-                     elapsed(), e.value("met", false) ? "the pole swings up and stays up" : "goal NOT reached in the search time",
+                     elapsed(), outcome,
                      e["version"].dump().c_str(), e["streak"].dump().c_str(), e["extra_rounds"].dump().c_str());
       } else if (ev == "not_live") {
         std::fprintf(stderr, "demo [%5.1fs] version %s NOT live: %s\n", elapsed(), e["version"].dump().c_str(),
@@ -843,7 +846,8 @@ void run_demo(const DemoOptions& o) {
   if (const nlohmann::json g = report.contains("trainer") ? report["trainer"]["live_goal"] : nlohmann::json(nullptr); g.is_object()) {
     md << "Search until the pole holds: " << (g.value("met", false) ? "reached" : "NOT reached") << " (v" << g["version"].dump()
        << ": " << g["streak"].dump() << " of " << g["episodes"].dump() << " live episodes in a row held the goal; "
-       << g["extra_rounds"].dump() << " rounds beyond the planned " << plan.rounds << ")\n";
+       << g["extra_rounds"].dump() << " rounds beyond the planned " << plan.rounds
+       << (g.value("met_after_search_time", false) ? "; the streak ended after the search time" : "") << ")\n";
   }
   if (const nlohmann::json& a = report["final_after_search"]; a.is_object() && !ib) {
     md << "After the search: v" << a["version"] << " ran " << a["episodes"] << " more episodes, mean penalty "

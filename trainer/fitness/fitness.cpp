@@ -178,20 +178,37 @@ class ModelEngine final : public FitnessEngine {
     for (Worker& w : workers_) {
       if (w.scratch.size() < scratch) w.scratch.resize(scratch);
     }
-    const bool prune = spec_.name == "cartpole" && !floors.empty();
-    pool_.run(policies.size() * blocks, [&](std::size_t task, int worker) {
-      const std::size_t p = task / blocks;
-      const std::size_t b = task % blocks;
-      const std::size_t first = b * static_cast<std::size_t>(r_.block);
-      const std::size_t n = std::min(static_cast<std::size_t>(r_.block), n_states - first);
+    const bool prune = spec_.name == "cartpole" &&
+                       std::any_of(floors.begin(), floors.end(), [](double f) { return std::isfinite(f); });
+    // With floors, one task runs all of a policy's blocks in turn, so that each block
+    // answers to what is left of the floor once the blocks before it are summed (the
+    // blocks still to come can add at most 0). Without, every block is a task.
+    const std::size_t blocks_per_task = prune ? blocks : 1;
+    pool_.run(policies.size() * blocks / blocks_per_task, [&](std::size_t task, int worker) {
+      const std::size_t p = prune ? task : task / blocks;
+      const std::size_t b_first = prune ? 0 : task % blocks;
       // In sums of returns: F <= floor exactly when the summed returns are <= floor x n_states.
       const double floor_sum = prune ? floors[p] * static_cast<double>(n_states) : -std::numeric_limits<double>::infinity();
-      task_pruned_[task] = rollout(*policies[p], first, n, floor_sum, workers_[static_cast<std::size_t>(worker)],
-                                   &returns_[p * n_states + first],
-                                   shaping_.empty() ? nullptr : &shaping_[p * n_states + first],
-                                   &success_[p * n_states + first])
-                               ? 1
-                               : 0;
+      // Rounding between the closed-form rest and the step-by-step sums is ~1e-13 of a
+      // return; the margin keeps "certain" certain.
+      const double margin = 1e-9 * (1.0 + std::abs(floor_sum));
+      double summed = 0.0;  // what this policy's finished blocks add to the sum
+      for (std::size_t b = b_first; b < b_first + blocks_per_task; ++b) {
+        const std::size_t first = b * static_cast<std::size_t>(r_.block);
+        const std::size_t n = std::min(static_cast<std::size_t>(r_.block), n_states - first);
+        double* ret = &returns_[p * n_states + first];
+        double* shaping = shaping_.empty() ? nullptr : &shaping_[p * n_states + first];
+        unsigned char* success = &success_[p * n_states + first];
+        const double stop_below = std::isfinite(floor_sum) ? floor_sum - summed - margin
+                                                           : -std::numeric_limits<double>::infinity();
+        const bool stopped = rollout(*policies[p], first, n, stop_below, workers_[static_cast<std::size_t>(worker)], ret,
+                                     shaping, success);
+        task_pruned_[p * blocks + b] = stopped ? 1 : 0;
+        if (stopped) break;  // the policy is out: its later blocks need not run
+        for (std::size_t i = 0; i < n; ++i) {
+          summed += ret[i] - (shaping != nullptr ? shaping[i] : 0.0) - (success[i] != 0 ? 0.0 : r_.failure_penalty);
+        }
+      }
     });
     reduce(returns_, shaping_, success_, policies.size(), n_states, r_.failure_penalty, out);
     for (std::size_t p = 0; p < policies.size(); ++p) {
@@ -243,16 +260,13 @@ class ModelEngine final : public FitnessEngine {
   }
 
   // T steps of n start states under one policy (shaping: null when off). No allocation.
-  // Returns true if it stopped early: the block alone can no longer sum above
-  // floor_sum (-inf: never stops).
-  bool rollout(const policy::CompiledPolicy& pol, std::size_t first, std::size_t n, double floor_sum, Worker& w,
+  // Returns true if it stopped early, once the block can no longer sum to stop_below
+  // or more (-inf: never stops).
+  bool rollout(const policy::CompiledPolicy& pol, std::size_t first, std::size_t n, double stop_below, Worker& w,
                double* ret, double* shaping, unsigned char* success) const {
     std::copy_n(starts_.model.begin() + static_cast<std::ptrdiff_t>(first * ss_), n * ss_, w.cur.begin());
     std::fill(ret, ret + n, 0.0);
     if (shaping != nullptr) std::fill(shaping, shaping + n, 0.0);
-    // Rounding between the closed-form rest and the step-by-step sums is ~1e-13 of a
-    // return; the margin keeps "certain" certain.
-    const double stop_below = floor_sum - 1e-9 * (1.0 + std::abs(floor_sum));
     double discount = 1.0;
     double* cur = w.cur.data();
     double* next = w.next.data();
@@ -273,7 +287,7 @@ class ModelEngine final : public FitnessEngine {
       discount *= r_.gamma;
       std::swap(cur, next);
       const int steps_left = r_.horizon - 1 - t;
-      if (steps_left > 0 && std::isfinite(floor_sum) && ceiling(n, cur, ret, shaping, discount, steps_left) < stop_below) {
+      if (steps_left > 0 && std::isfinite(stop_below) && ceiling(n, cur, ret, shaping, discount, steps_left) < stop_below) {
         return true;
       }
     }

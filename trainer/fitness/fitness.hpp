@@ -18,7 +18,8 @@
 //
 // Batching and threads: evaluate() runs policies x start states as tasks of one
 // policy and a fixed block of start states (the block size depends only on
-// n_states), each task stepping its block together: the policy's evaluate_batch and
+// n_states; with floors, a task runs all of one policy's blocks in turn), each block
+// stepped together: the policy's evaluate_batch and
 // the model networks' matrix products on column batches, in workspaces allocated
 // when the engine is built (the rollout loop does not allocate). Tasks run on a
 // thread pool of `threads` threads. A policy's F depends only on the policy and the
@@ -94,8 +95,9 @@ class FitnessEngine {
   // rollout absorbed at the data's edge costs a known amount from there to the end.
   // Only the cart-pole model engine prunes; the IB model (whose learned costs could
   // come out negative) and the real engines score every policy in full. With several
-  // blocks of start states per policy each block decides on its own share alone (the
-  // others can only lower F), which is still certain, only later.
+  // blocks of start states per policy (more than 64 states), one task runs a policy's
+  // blocks in turn and each answers to the floor less what the blocks before it
+  // summed to (the blocks after it can only lower F).
   virtual void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out,
                         std::span<const double> floors) = 0;
   void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) {
@@ -108,7 +110,8 @@ class FitnessEngine {
   // The rollouts of the last evaluate(), policy-major (policy i, start state s at
   // i * n_states + s): the paper's discounted return (failure_penalty and goal_shaping
   // not counted) and whether the rollout ended in the goal (cart-pole; 0 on the IB).
-  // A pruned policy's rollouts hold where they stopped (a partial return, success 0).
+  // A pruned policy's rollouts hold where they stopped (a partial return, success 0;
+  // the blocks after the one that stopped hold 0).
   virtual std::span<const double> rollout_returns() const = 0;
   virtual std::span<const unsigned char> rollout_success() const = 0;
 };

@@ -138,6 +138,9 @@ struct TrainerNodeConfig {
   // (required). The episodes keep running while the search does, so checking costs no
   // wall time. In the extra rounds a better candidate replaces the active version only
   // once that version's newest complete episode failed (one on a streak runs on).
+  // When search_seconds runs out with the active version on a streak, that streak is
+  // watched to its end (the goal or a failed episode, within live_wait_s) before the
+  // goal is judged; nothing is searched then (live_goal.met_after_search_time).
   // 0: off (the planned rounds only).
   int until_live_success = 0;
   double live_margin = 0.05;
