@@ -114,7 +114,8 @@ struct DemoPlan {
   // within search_s: the full run's 100,000 planned evaluations take about 120 s live
   // (180 s before the fitness stopped rollouts that cannot beat their particle's best),
   // so up to about 240 s more are left for the extra rounds before the deadline. With
-  // that, 7 of 8 full runs met the rule (docs/notes/node.md, session 8).
+  // two swarms (below) 20 of 22 full runs met the rule, the last 8 of 8
+  // (docs/notes/node.md, sessions 8-9).
   int until_live_success = 5;
   // The trainer's --failure-penalty: the model fitness charges 50 per start state that
   // does not end in the goal (beyond the paper). Offline on three demos' data at the full
