@@ -19,8 +19,8 @@
 // Batching and threads: evaluate() runs policies x start states as tasks of one
 // policy and a fixed block of start states (the block size depends only on
 // n_states; with floors, a task runs all of one policy's blocks in turn), each block
-// stepped together: the policy's evaluate_batch and
-// the model networks' matrix products on column batches, in workspaces allocated
+// stepped together: the policy's evaluate_batch and the model networks' matrix
+// products on column batches, in workspaces allocated
 // when the engine is built (the rollout loop does not allocate). Tasks run on a
 // thread pool of `threads` threads. A policy's F depends only on the policy and the
 // setup, not on the thread count or the other policies in the batch.

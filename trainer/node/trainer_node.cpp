@@ -941,15 +941,14 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     summary["front_size"] = archive.size();
   }
   curve.close();
-  // The search time ran out while the active version was on a live streak: its
-  // episodes go on without the search, so the streak is watched to its end (the goal,
-  // or a failed episode) instead of being cut off mid-run (seen in a full demo: 3 held
-  // in a row at the time bound, then 5 of 5 after). Nothing is searched or published
-  // meanwhile. Bounded: at most N - streak more episodes, within live_wait_s.
-  bool met_after_search_time = false;
-  if (cfg.until_live_success > 0 && !g_stop) {
-    const int streak = live_goal_streak();
-    if (streak > 0 && streak < cfg.until_live_success) {
+  if (cfg.until_live_success > 0) {
+    // The search time ran out while the active version was on a live streak: its
+    // episodes go on without the search, so the streak is watched to its end (the goal,
+    // or a failed episode) instead of being cut off mid-run (seen in a full demo: 3 held
+    // in a row at the time bound, then 5 of 5 after). Nothing is searched or published
+    // meanwhile. Bounded: at most N - streak more episodes, within live_wait_s.
+    bool met_after_search_time = false;
+    if (const int streak = live_goal_streak(); !g_stop && streak > 0 && streak < cfg.until_live_success) {
       run.event("phase", {{"phase", "finish_live_streak"}, {"version", active->version}, {"streak", streak},
                           {"episodes", cfg.until_live_success}});
       run.say("trainer: search time is up with v" + std::to_string(active->version) + " on a streak of " +
@@ -963,8 +962,6 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
           std::chrono::duration<double>(cfg.live_wait_s));
       met_after_search_time = live_goal_streak() >= cfg.until_live_success;
     }
-  }
-  if (cfg.until_live_success > 0) {
     const int streak = live_goal_streak();
     const bool met = streak >= cfg.until_live_success;
     const nlohmann::json live_goal{{"episodes", cfg.until_live_success}, {"met", met}, {"streak", streak},
