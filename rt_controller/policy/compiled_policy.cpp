@@ -202,8 +202,9 @@ void CompiledPolicy::evaluate(std::span<const double> inputs, std::span<double> 
 }
 
 std::size_t CompiledPolicy::batch_scratch_size(std::size_t n) const {
-  // Per block: one column per used input, then exponent, numerator, denominator.
-  return (used_inputs_.size() + 3) * std::min(n, kBlock);
+  // Per block: one column per used input, then exponent, numerator, denominator, and
+  // one state's inputs for the underflow fallback.
+  return n == 0 ? 0 : (used_inputs_.size() + 3) * std::min(n, kBlock) + input_count_;
 }
 
 void CompiledPolicy::evaluate_batch(const double* states, std::size_t n, std::size_t state_stride, double* actions,
@@ -236,31 +237,41 @@ void CompiledPolicy::evaluate_batch(const double* states, std::size_t n, std::si
   evaluate_batch(states, n, state_stride, actions, scratch);
 }
 
-// Structure of arrays over the block: transpose the used inputs into columns, then per
-// rule accumulate the exponent sum over all m states (contiguous, vectorisable) and take
-// one exp per state and rule. Same operation order as the single-state path.
+// Structure of arrays over the block: transpose the used inputs into columns, then the
+// rule arithmetic on the columns.
 void CompiledPolicy::evaluate_block(const double* states, std::size_t m, std::size_t state_stride, double* actions,
                                     double* scratch) const noexcept {
   const std::size_t columns = used_inputs_.size();
   double* cols = scratch;
-  double* expo = cols + columns * m;
-  double* num = expo + m;
-  double* den = num + m;
   for (std::size_t u = 0; u < columns; ++u) {
     const auto input = static_cast<std::size_t>(used_inputs_[u]);
     double* col = cols + u * m;
     for (std::size_t i = 0; i < m; ++i) col[i] = states[i * state_stride + input];
   }
-
   const std::size_t action_count = bases_.size();
-  for (std::size_t b = 0; b < action_count; ++b) {
+  evaluate_columns_block(
+      m, [&](std::uint32_t d) -> const double* { return cols + dim_column_[d] * m; },
+      [&](std::size_t i, double*) -> const double* { return states + i * state_stride; },
+      [&](std::size_t b, std::size_t i, double v) { actions[i * action_count + b] = v; }, cols + columns * m);
+}
+
+// Per rule accumulate the exponent sum over all m states (contiguous, vectorisable) and
+// take one exp per state and rule. Same operation order as the single-state path.
+template <typename ColumnOf, typename RowOf, typename Put>
+void CompiledPolicy::evaluate_columns_block(std::size_t m, ColumnOf column_of, RowOf row_of, Put put,
+                                            double* scratch) const noexcept {
+  double* expo = scratch;
+  double* num = expo + m;
+  double* den = num + m;
+  double* row = den + m;  // input_count_ doubles for the fallback's state
+  for (std::size_t b = 0; b < bases_.size(); ++b) {
     const Base& base = bases_[b];
     std::fill(num, num + m, 0.0);
     std::fill(den, den + m, 0.0);
     for (std::uint32_t r = base.rule_begin; r < base.rule_end; ++r) {
       std::fill(expo, expo + m, 0.0);
       for (std::uint32_t d = dim_begin_[r]; d < dim_begin_[r + 1]; ++d) {
-        const double* col = cols + dim_column_[d] * m;
+        const double* col = column_of(d);
         const double c = dim_center_[d];
         const double k = dim_inv_two_sigma2_[d];
         for (std::size_t i = 0; i < m; ++i) {
@@ -279,10 +290,43 @@ void CompiledPolicy::evaluate_block(const double* states, std::size_t m, std::si
     // exact scalar fallback in a separate pass so that the main loops stay vectorised.
     for (std::size_t i = 0; i < m; ++i) num[i] = num[i] / den[i];
     for (std::size_t i = 0; i < m; ++i) {
-      if (!(den[i] >= kMinActivationSum)) num[i] = shifted_average(b, states + i * state_stride);
+      if (!(den[i] >= kMinActivationSum)) num[i] = shifted_average(b, row_of(i, row));
     }
     for (std::size_t i = 0; i < m; ++i) expo[i] = base.offset + base.scale * tanh_vectorisable(base.alpha * num[i]);
-    for (std::size_t i = 0; i < m; ++i) actions[i * action_count + b] = expo[i];
+    for (std::size_t i = 0; i < m; ++i) put(b, i, expo[i]);
+  }
+}
+
+std::size_t CompiledPolicy::column_scratch_size() const { return 3 * kBlock + input_count_; }
+
+void CompiledPolicy::evaluate_columns(const double* const* columns, std::size_t n, double* const* actions,
+                                      std::span<double> scratch) const {
+  if (scratch.size() < column_scratch_size()) {
+    throw std::invalid_argument("evaluate_columns: scratch holds " + std::to_string(scratch.size()) +
+                                " doubles, needs column_scratch_size() = " + std::to_string(column_scratch_size()));
+  }
+  double* row = scratch.data() + 3 * kBlock;
+  // A state's inputs by spec index (the ones the policy reads; the others stay 0).
+  auto gather = [&](std::size_t i, double* buffer) -> const double* {
+    std::fill(buffer, buffer + input_count_, 0.0);
+    for (const int u : used_inputs_) buffer[u] = columns[u][i];
+    return buffer;
+  };
+  if (uniform_random_) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double* inputs = gather(i, row);
+      for (std::size_t b = 0; b < bases_.size(); ++b) {
+        actions[b][i] = bases_[b].offset + bases_[b].scale * random_unit(b, inputs);
+      }
+    }
+    return;
+  }
+  for (std::size_t start = 0; start < n; start += kBlock) {
+    const std::size_t m = std::min(kBlock, n - start);
+    evaluate_columns_block(
+        m, [&](std::uint32_t d) -> const double* { return columns[dim_input_[d]] + start; },
+        [&](std::size_t i, double* buffer) { return gather(start + i, buffer); },
+        [&](std::size_t b, std::size_t i, double v) { actions[b][start + i] = v; }, scratch.data());
   }
 }
 

@@ -47,6 +47,16 @@ class CompiledPolicy {
   void evaluate_batch(const double* states, std::size_t n, std::size_t state_stride,
                       double* actions) const;
 
+  // N states held column-wise (structure of arrays): input k of state i at
+  // columns[k][i] (columns has input_count() pointers; those of inputs the policy does
+  // not read may be null), action b of state i written to actions[b][i]. The same
+  // values as evaluate_batch() bit for bit, and each state's actions depend on that
+  // state alone. No allocation when `scratch` holds column_scratch_size() doubles
+  // (throws std::invalid_argument otherwise). Thread-safe (const).
+  std::size_t column_scratch_size() const;
+  void evaluate_columns(const double* const* columns, std::size_t n, double* const* actions,
+                        std::span<double> scratch) const;
+
   std::size_t input_count() const { return input_count_; }
   std::size_t action_count() const { return bases_.size(); }
   std::uint64_t version() const { return version_; }
@@ -100,6 +110,11 @@ class CompiledPolicy {
   // One block of at most kBlock states of the batch path.
   void evaluate_block(const double* states, std::size_t m, std::size_t state_stride, double* actions,
                       double* scratch) const noexcept;
+  // The rule arithmetic of one block on inputs already in columns: column_of(d) gives
+  // dimension d's m values, row_of(i, buffer) state i's inputs by spec index (for the
+  // underflow fallback), put(b, i, value) stores an action.
+  template <typename ColumnOf, typename RowOf, typename Put>
+  void evaluate_columns_block(std::size_t m, ColumnOf column_of, RowOf row_of, Put put, double* scratch) const noexcept;
 };
 
 }  // namespace fuzzyrl::policy

@@ -1,6 +1,8 @@
 // Fitness engine: F as the paper defines it, thread-count independence, batching,
 // no allocation in the rollout loop, real-plant rollouts, start states, PSO-P.
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -20,13 +22,51 @@
 #include "trainer/fitness/fitness.hpp"
 #include "trainer/pso/pso.hpp"
 
-// Counts heap allocations of this test binary (all threads).
+// Counts heap allocations of this test binary (all threads): operator new, and
+// (outside the sanitizer builds, which intercept it themselves) the C allocator that
+// Eigen's matrices use, through glibc's documented replacement of malloc.
 static std::atomic<long> g_allocations{0};
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+void* malloc(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+void* memalign(std::size_t alignment, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(alignment, n);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t n) { return memalign(alignment, n); }
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+  *out = memalign(alignment, n);
+  return *out != nullptr ? 0 : ENOMEM;
+}
+void free(void* p) { __libc_free(p); }
+}
+void* operator new(std::size_t n) {
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+#else
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
   throw std::bad_alloc();
 }
+#endif
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
@@ -436,22 +476,85 @@ TEST(Fitness, ASwarmWithFloorsMovesExactlyAsWithout) {
   }
 }
 
+// Counted with malloc too (outside sanitizer builds), so Eigen's heap use would show.
 TEST(Fitness, NoAllocationInTheRolloutLoop) {
-  const auto model = random_model("cartpole");
-  const auto pols = random_policies(policy::cartpole_spec(), 3);
-  auto shorter = make_model_fitness_engine(cart_setup(2, 10), model);
-  auto longer = make_model_fitness_engine(cart_setup(2, 200), model);
-  run(*shorter, pols);  // warm-up: workspaces reach their size
-  run(*longer, pols);
-  std::vector<const policy::CompiledPolicy*> ptrs{&pols[0], &pols[1], &pols[2]};
-  std::vector<FitnessResult> out(3);
-  const long a0 = g_allocations.load();
-  shorter->evaluate(ptrs, out);
-  const long a1 = g_allocations.load();
-  longer->evaluate(ptrs, out);
-  const long a2 = g_allocations.load();
-  // 20x the steps, the same allocations: none happen per step.
-  EXPECT_EQ(a2 - a1, a1 - a0);
+  for (const std::string plant : {"cartpole", "ib"}) {
+    const auto model = random_model(plant, plant == "cartpole" ? 2.0 : 0.0);
+    const auto pols = random_policies(plant == "cartpole" ? policy::cartpole_spec() : policy::ib_spec(), 3);
+    FitnessSetup short_setup = cart_setup(2, 10);
+    FitnessSetup long_setup = cart_setup(2, 200);
+    if (plant == "ib") {
+      for (FitnessSetup* s : {&short_setup, &long_setup}) {
+        s->plant = "ib";
+        s->data_path = ib_data_path();
+        s->n_states = 10;
+      }
+    }
+    auto shorter = make_model_fitness_engine(short_setup, model);
+    auto longer = make_model_fitness_engine(long_setup, model);
+    run(*shorter, pols);  // warm-up: workspaces reach their size
+    run(*longer, pols);
+    std::vector<const policy::CompiledPolicy*> ptrs{&pols[0], &pols[1], &pols[2]};
+    std::vector<FitnessResult> out(3);
+    const long a0 = g_allocations.load();
+    shorter->evaluate(ptrs, out);
+    const long a1 = g_allocations.load();
+    longer->evaluate(ptrs, out);
+    const long a2 = g_allocations.load();
+    // 20x the steps, the same allocations: none happen per step.
+    EXPECT_EQ(a2 - a1, a1 - a0) << plant;
+  }
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+  // The counter sees the C allocator (what Eigen uses), not only operator new.
+  const long before = g_allocations.load();
+  Eigen::MatrixXf m(64, 64);
+  m.setZero();
+  EXPECT_GT(g_allocations.load(), before);
+#endif
+}
+
+// Every policy's F is the same bit for bit whatever the batch around it: alone, in
+// another order, beside other policies, with or without floors (when not pruned).
+TEST(Fitness, ResultsDoNotDependOnBatchCompositionOrFloors) {
+  const auto model = random_model("cartpole", 2.0);
+  const auto pols = random_policies(policy::cartpole_spec(), 12);
+  FitnessSetup setup = cart_setup(2, 120);
+  setup.n_states = 37;  // tasks and tiles end mid-policy
+  auto engine = make_model_fitness_engine(setup, model);
+  const auto base = run(*engine, pols);
+  std::vector<policy::CompiledPolicy> reversed(pols.rbegin(), pols.rend());
+  const auto rev = run(*engine, reversed);
+  std::vector<policy::CompiledPolicy> odd;
+  for (std::size_t i = 1; i < pols.size(); i += 2) odd.push_back(pols[i]);
+  const auto some = run(*engine, odd);
+  for (std::size_t i = 0; i < pols.size(); ++i) {
+    EXPECT_EQ(rev[pols.size() - 1 - i].fitness, base[i].fitness) << i;
+    if (i % 2 == 1) EXPECT_EQ(some[i / 2].fitness, base[i].fitness) << i;
+  }
+  // Floors at the median: the policies above it are scored exactly as without.
+  std::vector<double> sorted;
+  for (const auto& r : base) sorted.push_back(r.fitness);
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  std::vector<const policy::CompiledPolicy*> ptrs;
+  for (const auto& p : pols) ptrs.push_back(&p);
+  std::vector<FitnessResult> floored(pols.size());
+  const std::vector<double> floors(pols.size(), median);
+  engine->evaluate(ptrs, floored, floors);
+  int pruned = 0;
+  for (std::size_t i = 0; i < pols.size(); ++i) {
+    if (floored[i].pruned) {
+      ++pruned;
+      EXPECT_LE(base[i].fitness, median) << i;
+    } else {
+      EXPECT_EQ(floored[i].fitness, base[i].fitness) << i;
+    }
+  }
+  EXPECT_GT(pruned, 0);
+  // Different policies really differ (the test would be vacuous otherwise).
+  std::set<double> distinct;
+  for (const auto& r : base) distinct.insert(r.fitness);
+  EXPECT_GT(distinct.size(), 6U);
 }
 
 TEST(Fitness, RealCartpoleMatchesThePlantLibrary) {

@@ -312,6 +312,267 @@ class ModelEngine final : public FitnessEngine {
 };
 
 // ---------------------------------------------------------------------------
+// Column rollouts (models with a column step: the cart-pole)
+// ---------------------------------------------------------------------------
+// Every (policy, start state) rollout of one evaluate() is a column of one flat range,
+// policy-major (column c = policy c / n_states, state c % n_states). A task steps a
+// contiguous run of up to kTaskColumns columns through the whole horizon: each time
+// step the policies' actions for their columns (structure of arrays), then one model
+// step over all of the task's columns in tiles. Columns are independent (the model's
+// and the policy's column forms compute each column from its own values), so a
+// rollout's return does not depend on the task it landed in, on the thread count or on
+// the rest of the batch.
+// A rollout absorbed at the data's edge stops costing: its rest (reward -1 at every
+// step left) is added in closed form and its column removed. With floors, a task
+// holds whole policies and a policy whose ceiling falls below its floor is removed
+// with all its columns; the survivors are compacted so the tiles stay full.
+class ColumnEngine final : public FitnessEngine {
+ public:
+  static constexpr std::size_t kTaskColumns = 1024;
+
+  ColumnEngine(const FitnessSetup& setup, std::shared_ptr<const WorldModel> model)
+      : spec_(spec_of(setup.plant)), model_(std::move(model)), r_(resolve(setup)), pool_(r_.threads) {
+    starts_ = make_starts(setup, r_, false, nullptr);
+    ss_ = model_->state_size();
+    // The column form holds up to four state variables and one action (the cart-pole's).
+    if (ss_ != spec_.inputs.size() || model_->action_size() != spec_.actions.size() || ss_ > 4 ||
+        spec_.actions.size() != 1) {
+      throw std::invalid_argument("model state/action sizes do not match plant '" + spec_.name + "'");
+    }
+    capacity_ = std::max(kTaskColumns, static_cast<std::size_t>(starts_.n));
+    for (int w = 0; w < pool_.size(); ++w) workers_.push_back(make_worker());
+  }
+
+  const policy::PlantSpec& spec() const override { return spec_; }
+  std::uint64_t evaluations() const override { return evaluations_.load(); }
+  std::uint64_t pruned_evaluations() const override { return pruned_.load(); }
+  std::span<const double> rollout_returns() const override { return returns_; }
+  std::span<const unsigned char> rollout_success() const override { return success_; }
+
+  using FitnessEngine::evaluate;
+  void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out,
+                std::span<const double> floors) override {
+    check_batch(spec_, policies, out);
+    check_floors(policies, floors);
+    const std::size_t n_states = static_cast<std::size_t>(starts_.n);
+    const std::size_t total = policies.size() * n_states;
+    returns_.assign(total, 0.0);
+    shaping_.assign(r_.goal_shaping > 0 ? total : 0, 0.0);
+    success_.assign(total, 0);
+    policy_pruned_.assign(policies.size(), 0);
+    std::size_t scratch = 0;
+    for (const policy::CompiledPolicy* p : policies) scratch = std::max(scratch, p->column_scratch_size());
+    for (Worker& w : workers_) {
+      if (w.scratch.size() < scratch) w.scratch.resize(scratch);
+    }
+    const bool prune = std::any_of(floors.begin(), floors.end(), [](double f) { return std::isfinite(f); });
+    // Tasks: whole policies with floors (a policy's ceiling needs all its columns),
+    // else equal runs of columns, at least one per thread.
+    std::size_t per_task = 0;
+    if (prune) {
+      per_task = std::max<std::size_t>(1, kTaskColumns / n_states) * n_states;
+    } else {
+      const std::size_t threads = static_cast<std::size_t>(pool_.size());
+      per_task = std::min(kTaskColumns, (total + threads - 1) / threads);
+      per_task = std::max<std::size_t>(1, per_task);
+    }
+    const std::size_t tasks = (total + per_task - 1) / per_task;
+    pool_.run(tasks, [&](std::size_t task, int worker) {
+      const std::size_t c0 = task * per_task;
+      rollout(policies, floors, prune, c0, std::min(total, c0 + per_task), workers_[static_cast<std::size_t>(worker)]);
+    });
+    reduce(returns_, shaping_, success_, policies.size(), n_states, r_.failure_penalty, out);
+    for (std::size_t p = 0; p < policies.size(); ++p) {
+      if (policy_pruned_[p] == 0) continue;
+      out[p] = FitnessResult{-std::numeric_limits<double>::infinity(), 0.0, true};
+      std::fill_n(success_.begin() + static_cast<std::ptrdiff_t>(p * n_states), n_states, 0);
+      ++pruned_;
+    }
+    evaluations_ += policies.size();
+  }
+
+ private:
+  // A run of columns of one policy inside a task's arrays.
+  struct Segment {
+    std::size_t policy;
+    std::size_t begin;
+    std::size_t end;
+  };
+  struct Worker {
+    std::unique_ptr<ModelWorkspace> ws;
+    std::vector<double> vars;  // ss_ x capacity: variable v of column i at v * capacity + i
+    std::vector<double> force, rewards, ret, shaping, scratch;
+    std::vector<unsigned char> absorbed, done;
+    std::vector<std::size_t> column;  // the flat column each slot holds
+    std::vector<Segment> segments;
+    std::vector<double> finished;  // per segment: what its removed columns sum to
+  };
+
+  Worker make_worker() const {
+    Worker w;
+    w.ws = model_->make_workspace(static_cast<int>(capacity_));
+    w.vars.resize(ss_ * capacity_);
+    for (auto* v : {&w.force, &w.rewards, &w.ret, &w.shaping}) v->resize(capacity_);
+    w.absorbed.resize(capacity_);
+    w.done.resize(capacity_);
+    w.column.resize(capacity_);
+    w.segments.reserve(capacity_ + 1);
+    w.finished.reserve(capacity_ + 1);
+    return w;
+  }
+
+  bool in_goal(const Worker& w, std::size_t i) const {
+    double s[4];
+    for (std::size_t v = 0; v < ss_; ++v) s[v] = w.vars[v * capacity_ + i];
+    return model_->in_goal(s);
+  }
+
+  // A finished column's figures into the engine's per-rollout arrays; returns what it
+  // adds to its policy's F sum.
+  double finish(const Worker& w, std::size_t i, bool success_known, bool success) {
+    const std::size_t c = w.column[i];
+    returns_[c] = w.ret[i];
+    if (!shaping_.empty()) shaping_[c] = w.shaping[i];
+    const bool ok = success_known && success;
+    success_[c] = ok ? 1 : 0;
+    return w.ret[i] - w.shaping[i] - (ok ? 0.0 : r_.failure_penalty);
+  }
+
+  // Columns [c0, c1) of the flat range through the horizon. No allocation.
+  void rollout(std::span<const policy::CompiledPolicy* const> policies, std::span<const double> floors, bool prune,
+               std::size_t c0, std::size_t c1, Worker& w) {
+    const std::size_t n_states = static_cast<std::size_t>(starts_.n);
+    std::size_t n = c1 - c0;
+    w.segments.clear();
+    w.finished.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t c = c0 + i;
+      const std::size_t s = c % n_states;
+      for (std::size_t v = 0; v < ss_; ++v) w.vars[v * capacity_ + i] = starts_.model[s * ss_ + v];
+      w.column[i] = c;
+      w.ret[i] = 0.0;
+      w.shaping[i] = 0.0;
+      if (w.segments.empty() || w.segments.back().policy != c / n_states) {
+        if (!w.segments.empty()) w.segments.back().end = i;
+        w.segments.push_back(Segment{c / n_states, i, n});
+        w.finished.push_back(0.0);
+      }
+    }
+    double* vars[4];
+    const double* cvars[4];
+    double* force = w.force.data();
+    const double* cforce = force;
+    double discount = 1.0;
+    for (int t = 0; t < r_.horizon && n > 0; ++t) {
+      for (std::size_t v = 0; v < ss_; ++v) cvars[v] = vars[v] = w.vars.data() + v * capacity_;
+      for (const Segment& seg : w.segments) {
+        const double* cols[4];
+        for (std::size_t v = 0; v < ss_; ++v) cols[v] = cvars[v] + seg.begin;
+        double* act = force + seg.begin;
+        policies[seg.policy]->evaluate_columns(cols, seg.end - seg.begin, &act, w.scratch);
+      }
+      model_->step_columns(*w.ws, static_cast<int>(n), vars, &cforce, w.rewards.data(), w.absorbed.data());
+      for (std::size_t i = 0; i < n; ++i) w.ret[i] += discount * w.rewards[i];
+      if (r_.goal_shaping > 0) {
+        // A rollout absorbed at the data's edge pays the full cost: where it stopped is
+        // no achievement (a policy could otherwise leave the data fast near the top and
+        // rest there).
+        for (std::size_t i = 0; i < n; ++i) {
+          if (w.rewards[i] >= 0) continue;
+          const double cost = w.absorbed[i] != 0 ? 1.0 : tip_cost(vars[0][i], vars[2][i]);
+          w.shaping[i] += discount * r_.goal_shaping * cost;
+        }
+      }
+      discount *= r_.gamma;
+      const int steps_left = r_.horizon - 1 - t;
+      if (steps_left == 0) break;
+      bool removed = false;
+      // Absorbed rollouts: reward -1 (and the full shaping weight) at every step left.
+      const double rest = r_.gamma == 1.0 ? discount * steps_left
+                                          : discount * (1.0 - std::pow(r_.gamma, steps_left)) / (1.0 - r_.gamma);
+      for (std::size_t g = 0; g < w.segments.size(); ++g) {
+        const Segment& seg = w.segments[g];
+        for (std::size_t i = seg.begin; i < seg.end; ++i) {
+          w.done[i] = w.absorbed[i];
+          if (w.absorbed[i] == 0) continue;
+          w.ret[i] -= rest;
+          w.shaping[i] += rest * r_.goal_shaping;
+          w.finished[g] += finish(w, i, true, in_goal(w, i));
+          removed = true;
+        }
+      }
+      if (prune) {
+        for (std::size_t g = 0; g < w.segments.size(); ++g) {
+          const Segment& seg = w.segments[g];
+          // The most the policy can still reach: its finished columns as they are, the
+          // others earning 0 from here and ending in the goal.
+          double ceiling = w.finished[g];
+          for (std::size_t i = seg.begin; i < seg.end; ++i) {
+            if (w.done[i] == 0) ceiling += w.ret[i] - w.shaping[i];
+          }
+          const double floor_sum = floors[seg.policy] * static_cast<double>(n_states);
+          // Rounding between the closed-form rest and the step-by-step sums is ~1e-13
+          // of a return; the margin keeps "certain" certain.
+          const double margin = 1e-9 * (1.0 + std::abs(floor_sum));
+          if (!(std::isfinite(floor_sum) && ceiling < floor_sum - margin)) continue;
+          policy_pruned_[seg.policy] = 1;
+          for (std::size_t i = seg.begin; i < seg.end; ++i) {
+            if (w.done[i] == 0) (void)finish(w, i, false, false);
+            w.done[i] = 1;
+          }
+          removed = true;
+        }
+      }
+      if (removed) n = compact(w);
+    }
+    for (std::size_t i = 0; i < n; ++i) (void)finish(w, i, true, in_goal(w, i));
+  }
+
+  // Drops the slots marked done, keeping the order; rebuilds the segments (a segment
+  // left empty goes). Returns the new count.
+  std::size_t compact(Worker& w) {
+    std::size_t out = 0;
+    std::size_t seg_out = 0;
+    for (std::size_t g = 0; g < w.segments.size(); ++g) {
+      const Segment seg = w.segments[g];
+      const std::size_t begin = out;
+      for (std::size_t i = seg.begin; i < seg.end; ++i) {
+        if (w.done[i] != 0) continue;
+        if (out != i) {
+          for (std::size_t v = 0; v < ss_; ++v) w.vars[v * capacity_ + out] = w.vars[v * capacity_ + i];
+          w.ret[out] = w.ret[i];
+          w.shaping[out] = w.shaping[i];
+          w.column[out] = w.column[i];
+        }
+        ++out;
+      }
+      if (out == begin) continue;
+      w.segments[seg_out] = Segment{seg.policy, begin, out};
+      w.finished[seg_out] = w.finished[g];
+      ++seg_out;
+    }
+    w.segments.resize(seg_out);
+    w.finished.resize(seg_out);
+    return out;
+  }
+
+  const policy::PlantSpec& spec_;
+  std::shared_ptr<const WorldModel> model_;
+  ResolvedSetup r_;
+  ThreadPool pool_;
+  Starts starts_;
+  std::size_t ss_ = 0;
+  std::size_t capacity_ = 0;
+  std::vector<Worker> workers_;
+  std::vector<double> returns_;
+  std::vector<double> shaping_;  // goal shaping costs, empty when off
+  std::vector<unsigned char> success_;
+  std::vector<unsigned char> policy_pruned_;  // per policy of the last evaluate()
+  std::atomic<std::uint64_t> evaluations_{0};
+  std::atomic<std::uint64_t> pruned_{0};
+};
+
+// ---------------------------------------------------------------------------
 // Real-plant rollouts
 // ---------------------------------------------------------------------------
 class RealEngine final : public FitnessEngine {
@@ -445,7 +706,7 @@ std::unique_ptr<FitnessEngine> make_fitness_engine(const FitnessSetup& setup) {
   (void)is_test(setup);
   if (setup.real || setup.model_path.empty()) return std::make_unique<RealEngine>(setup);
   std::shared_ptr<const WorldModel> model = load_world_model(setup.model_path, setup.plant);
-  return std::make_unique<ModelEngine>(setup, std::move(model));
+  return make_model_fitness_engine(setup, std::move(model));
 }
 
 std::unique_ptr<FitnessEngine> make_model_fitness_engine(const FitnessSetup& setup,
@@ -454,6 +715,7 @@ std::unique_ptr<FitnessEngine> make_model_fitness_engine(const FitnessSetup& set
   if (model->plant() != setup.plant) {
     throw std::invalid_argument("model is for plant '" + model->plant() + "', setup for '" + setup.plant + "'");
   }
+  if (model->has_column_step()) return std::make_unique<ColumnEngine>(setup, std::move(model));
   return std::make_unique<ModelEngine>(setup, std::move(model));
 }
 

@@ -16,14 +16,19 @@
 // Cart-pole success: in the goal region (|theta| < 0.5, |rho| < 0.5) at the end of
 // the horizon; the IB has no success criterion (success_rate 0).
 //
-// Batching and threads: evaluate() runs policies x start states as tasks of one
-// policy and a fixed block of start states (the block size depends only on
-// n_states; with floors, a task runs all of one policy's blocks in turn), each block
-// stepped together: the policy's evaluate_batch and the model networks' matrix
-// products on column batches, in workspaces allocated
-// when the engine is built (the rollout loop does not allocate). Tasks run on a
-// thread pool of `threads` threads. A policy's F depends only on the policy and the
-// setup, not on the thread count or the other policies in the batch.
+// Batching and threads. Models with a column step (the cart-pole, WorldModel::
+// step_columns) run every (policy, start state) rollout of one evaluate() as a column
+// of one flat range: a task steps up to 1,024 columns (with floors: whole policies)
+// through the horizon, each step the policies' evaluate_columns and one model step over
+// all of the task's columns in register tiles; absorbed and pruned rollouts leave the
+// range (their rest is known) and the rest is compacted. Other models (the IB) run
+// tasks of one policy and a fixed block of start states (the block size depends only
+// on n_states; with floors, a task runs all of one policy's blocks in turn), each
+// block stepped together: the policy's evaluate_batch and the networks' matrix
+// products on column batches. Workspaces are allocated when the engine is built (the
+// rollout loop does not allocate). Tasks run on a thread pool of `threads` threads. A
+// policy's F depends only on the policy and the setup, bit for bit, not on the thread
+// count or the other policies in the batch.
 //
 // Thread contract: an engine is used by one thread at a time (evaluate() uses the
 // engine's own pool internally). Construction loads files and throws
@@ -111,7 +116,7 @@ class FitnessEngine {
   // i * n_states + s): the paper's discounted return (failure_penalty and goal_shaping
   // not counted) and whether the rollout ended in the goal (cart-pole; 0 on the IB).
   // A pruned policy's rollouts hold where they stopped (a partial return, success 0;
-  // the blocks after the one that stopped hold 0).
+  // with the block engine the blocks after the one that stopped hold 0).
   virtual std::span<const double> rollout_returns() const = 0;
   virtual std::span<const unsigned char> rollout_success() const = 0;
 };

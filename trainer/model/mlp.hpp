@@ -73,6 +73,9 @@ class FusedNetwork {
   int inputs() const { return inputs_; }
   int outputs() const { return outputs_; }
   int max_width() const { return max_width_; }
+  OutputKind output() const { return output_; }
+  // The layers with the normalisation folded in (what forward() multiplies by).
+  const std::vector<Layer>& layers() const { return layers_; }
   // Floating-point operations of one forward pass of one column (2 per multiply-add,
   // plus bias adds), for the benchmarks' FLOP rate.
   double flops_per_sample() const;

@@ -13,6 +13,8 @@
 #include <thread>
 
 #include "trainer/model/ib_model.hpp"
+#include "trainer/model/simd.hpp"
+#include "trainer/model/tile_mlp.hpp"
 
 namespace fuzzyrl::trainer {
 namespace {
@@ -75,15 +77,25 @@ std::vector<int> held_out_trajectories(std::size_t count, double fraction, std::
 // ---------------------------------------------------------------------------
 class CartpoleWorkspace final : public ModelWorkspace {
  public:
-  CartpoleWorkspace(const std::vector<int>& delta_rows, int width, int capacity)
-      : in(kCartInputs, capacity), goal(1, capacity), mlp(width, capacity) {
-    for (int rows : delta_rows) deltas.emplace_back(rows, capacity);
-  }
-  int capacity() const override { return static_cast<int>(in.cols()); }
-  MatrixF in;
-  std::vector<MatrixF> deltas;  // per delta network: its outputs x capacity
-  MatrixF goal;                 // the goal probability
-  MlpWorkspace mlp;
+  CartpoleWorkspace(int capacity, std::size_t net_scratch, std::size_t delta_rows)
+      : capacity_(capacity),
+        columns(5 * static_cast<std::size_t>(capacity)),
+        absorbed(static_cast<std::size_t>(capacity)),
+        in(kCartInputs * kTile),
+        scratch(net_scratch),
+        deltas(delta_rows * kTile),
+        goal(kTile) {}
+  int capacity() const override { return capacity_; }
+  static constexpr int kTile = TileNetwork::kTile;
+  int capacity_;
+  // step(): the states and actions transposed (4 variables, then the force).
+  std::vector<double> columns;
+  std::vector<unsigned char> absorbed;
+  // One tile: the network inputs, the networks' scratch, their outputs.
+  std::vector<float> in;
+  std::vector<float> scratch;
+  std::vector<float> deltas;  // the four changes (joint: one network's rows; else one row each)
+  std::vector<float> goal;
 };
 
 // The data support of the model state: the box the training data covers (widened by
@@ -131,11 +143,11 @@ class CartpoleModel final : public WorldModel {
     }
     check_shape(goal_, OutputKind::kLogistic, "goal", 1);
     for (const Network& net : nets_) {
-      fused_.emplace_back(net);
-      width_ = std::max(width_, fused_.back().max_width());
+      tiles_.emplace_back(FusedNetwork(net));
+      scratch_ = std::max(scratch_, tiles_.back().scratch_floats());
     }
-    fused_goal_ = FusedNetwork(goal_);
-    width_ = std::max(width_, fused_goal_.max_width());
+    tile_goal_ = TileNetwork(FusedNetwork(goal_));
+    scratch_ = std::max(scratch_, tile_goal_.scratch_floats());
   }
 
   const std::string& plant() const override { return plant_; }
@@ -145,71 +157,162 @@ class CartpoleModel final : public WorldModel {
   bool joint() const { return nets_.size() == 1; }
 
   std::unique_ptr<ModelWorkspace> make_workspace(int capacity) const override {
-    std::vector<int> rows;
-    for (const FusedNetwork& net : fused_) rows.push_back(net.outputs());
-    return std::make_unique<CartpoleWorkspace>(rows, width_, capacity);
+    return std::make_unique<CartpoleWorkspace>(capacity, scratch_, 4);
   }
 
+  // Transposes into the workspace's columns and takes the column step.
   void step(ModelWorkspace& base, int n, const double* states, const double* actions, double* next,
             double* rewards) const override {
     auto& ws = static_cast<CartpoleWorkspace&>(base);
+    const auto cap = static_cast<std::size_t>(ws.capacity());
+    double* vars[4];
+    for (std::size_t v = 0; v < 4; ++v) vars[v] = ws.columns.data() + v * cap;
+    const double* force = ws.columns.data() + 4 * cap;
     for (int i = 0; i < n; ++i) {
-      const double* s = states + 4 * i;
-      ws.in(0, i) = static_cast<float>(std::sin(s[0]));
-      ws.in(1, i) = static_cast<float>(std::cos(s[0]));
-      ws.in(2, i) = static_cast<float>(s[1]);
-      ws.in(3, i) = static_cast<float>(s[2]);
-      ws.in(4, i) = static_cast<float>(s[3]);
-      ws.in(5, i) = static_cast<float>(std::clamp(actions[i], -kMaxForce, kMaxForce));
+      for (std::size_t v = 0; v < 4; ++v) vars[v][i] = states[4 * i + static_cast<int>(v)];
+      ws.columns[4 * cap + static_cast<std::size_t>(i)] = actions[i];
     }
-    const auto in = ws.in.leftCols(n);
-    for (std::size_t k = 0; k < fused_.size(); ++k) fused_[k].forward(in, ws.mlp, ws.deltas[k].leftCols(n));
-    // The exact reward needs no goal network: skip its product.
-    const bool need_goal = reward_ != CartpoleReward::kExact;
-    if (need_goal) fused_goal_.forward(in, ws.mlp, ws.goal.leftCols(n));
+    step_columns(ws, n, vars, &force, rewards, ws.absorbed.data());
     for (int i = 0; i < n; ++i) {
-      const double* s = states + 4 * i;
-      double* o = next + 4 * i;
-      std::array<double, 4> d{};
+      for (std::size_t v = 0; v < 4; ++v) next[4 * i + static_cast<int>(v)] = vars[v][i];
+    }
+  }
+
+  bool has_column_step() const override { return true; }
+
+  // Tile by tile: the inputs (sin and cos of theta, the velocities and position, the
+  // clamped force) as floats, the networks on the tile, then the state update and
+  // reward in double. A partial last tile is padded with zeros, so every rollout takes
+  // the same instructions wherever it sits.
+  void step_columns(ModelWorkspace& base, int n, double* const* vars, const double* const* actions, double* rewards,
+                    unsigned char* absorbed) const override {
+    auto& ws = static_cast<CartpoleWorkspace&>(base);
+    constexpr int kTile = CartpoleWorkspace::kTile;
+    const bool need_goal = reward_ != CartpoleReward::kExact;  // the exact reward needs no goal network
+    using simd::vd;
+    using simd::vm;
+    constexpr int kD = simd::kLanesD;
+    const bool absorb = support_.clip && support_.absorb;
+    const bool clip = support_.clip && !support_.absorb;
+    // The support box on theta_dot, rho, rho_dot (theta wraps), as lane masks.
+    const vd lo1 = simd::splat_d(support_.lo[1]), hi1 = simd::splat_d(support_.hi[1]);
+    const vd lo2 = simd::splat_d(support_.lo[2]), hi2 = simd::splat_d(support_.hi[2]);
+    const vd lo3 = simd::splat_d(support_.lo[3]), hi3 = simd::splat_d(support_.hi[3]);
+    auto in_box = [&](vd v, vd x, vd xv) -> vm {
+      return (v >= lo1) & (v <= hi1) & (x >= lo2) & (x <= hi2) & (xv >= lo3) & (xv <= hi3);
+    };
+    const vm none = vm{} == 1;  // all lanes false
+    const vm absorb_mask = absorb ? ~none : none;
+    for (int i0 = 0; i0 < n; i0 += kTile) {
+      const int m = std::min(kTile, n - i0);
+      // A full tile is read and written where it is; a partial one through a padded copy.
+      alignas(64) double pad[4][kTile];
+      alignas(64) double pad_force[kTile];
+      const double* s[4];
+      const double* force = actions[0] + i0;
+      for (int v = 0; v < 4; ++v) s[v] = vars[v] + i0;
+      if (m < kTile) {
+        for (int v = 0; v < 4; ++v) {
+          std::copy_n(vars[v] + i0, m, pad[v]);
+          std::fill(pad[v] + m, pad[v] + kTile, 0.0);
+          s[v] = pad[v];
+        }
+        std::copy_n(actions[0] + i0, m, pad_force);
+        std::fill(pad_force + m, pad_force + kTile, 0.0);
+        force = pad_force;
+      }
+      // Inputs: sin and cos of theta, the velocities and position, the clamped force.
+      float* in = ws.in.data();
+      alignas(64) double theta[kTile];
+      for (int j = 0; j < kTile; ++j) {
+        // Into [-pi, pi] (the model's own states already are).
+        const double a = s[0][j];
+        theta[j] = a >= -kPi && a <= kPi ? a : wrap(a);
+      }
+      const vd max_force = simd::splat_d(kMaxForce);
+      for (int h = 0; h < kTile; h += kD) {
+        simd::store_narrow(in + 2 * kTile + h, simd::load_d(s[1] + h));
+        simd::store_narrow(in + 3 * kTile + h, simd::load_d(s[2] + h));
+        simd::store_narrow(in + 4 * kTile + h, simd::load_d(s[3] + h));
+        const vd f = simd::load_d(force + h);
+        // NaN passes through as the plant's clamp would not make it finite either.
+        simd::store_narrow(in + 5 * kTile + h, f > max_force ? max_force : (f < -max_force ? -max_force : f));
+        simd::store_narrow(in + h, simd::load_d(theta + h));  // the angle, for sincos below
+      }
+      for (int h = 0; h < kTile; h += simd::kLanes) {
+        simd::vf sn;
+        simd::vf cs;
+        simd::sincos_f(simd::load(in + h), sn, cs);
+        simd::store(in + h, sn);
+        simd::store(in + kTile + h, cs);
+      }
       if (joint()) {
-        for (std::size_t k = 0; k < 4; ++k) d[k] = static_cast<double>(ws.deltas[0](static_cast<Eigen::Index>(k), i));
+        tiles_[0].forward_tile(in, ws.scratch.data(), ws.deltas.data());
       } else {
-        for (std::size_t k = 0; k < 4; ++k) d[k] = static_cast<double>(ws.deltas[k](0, i));
+        for (std::size_t k = 0; k < 4; ++k) tiles_[k].forward_tile(in, ws.scratch.data(), ws.deltas.data() + k * kTile);
       }
-      o[0] = wrap(s[0] + d[0]);
-      o[1] = s[1] + d[1];
-      o[2] = s[2] + d[2];
-      o[3] = s[3] + d[3];
-      if (support_.clip && support_.absorb && !support_.inside(s)) {
-        // Left the data earlier: absorbed, never in the goal again.
-        std::copy_n(s, 4, o);
-        rewards[i] = -1.0;
-        continue;
+      if (need_goal) tile_goal_.forward_tile(in, ws.scratch.data(), ws.goal.data());
+      // The update in lane vectors (selects, no branches); only valid lanes are stored.
+      const float* d = ws.deltas.data();
+      alignas(64) double pad_o[4][kTile];
+      alignas(64) double pad_reward[kTile];
+      alignas(64) long long out_absorbed[kTile];
+      double* o[4];
+      double* reward = m < kTile ? pad_reward : rewards + i0;
+      for (int v = 0; v < 4; ++v) o[v] = m < kTile ? pad_o[v] : vars[v] + i0;
+      for (int h = 0; h < kTile; h += kD) {
+        const vd s0 = simd::load_d(s[0] + h), s1 = simd::load_d(s[1] + h);
+        const vd s2 = simd::load_d(s[2] + h), s3 = simd::load_d(s[3] + h);
+        // Left the data earlier: absorbed, stays put, never in the goal again.
+        const vm stuck = absorb_mask & ~in_box(s1, s2, s3);
+        vd a = s0 + simd::load_widen(d + h);
+        a = a >= kPi ? a - 2.0 * kPi : a;
+        a = a < -kPi ? a + 2.0 * kPi : a;
+        vd v = s1 + simd::load_widen(d + kTile + h);
+        vd x = s2 + simd::load_widen(d + 2 * kTile + h);
+        vd xv = s3 + simd::load_widen(d + 3 * kTile + h);
+        if (clip) {
+          // theta wraps (the data covers the whole circle); the others stay in support.
+          v = v < lo1 ? lo1 : (v > hi1 ? hi1 : v);
+          x = x < lo2 ? lo2 : (x > hi2 ? hi2 : x);
+          xv = xv < lo3 ? lo3 : (xv > hi3 ? hi3 : xv);
+        }
+        const vd o0 = stuck ? s0 : a, o1 = stuck ? s1 : v, o2 = stuck ? s2 : x, o3 = stuck ? s3 : xv;
+        simd::store_d(o[0] + h, o0);
+        simd::store_d(o[1] + h, o1);
+        simd::store_d(o[2] + h, o2);
+        simd::store_d(o[3] + h, o3);
+        const vm inside = (simd::abs_d(o0) < kGoal) & (simd::abs_d(o2) < kGoal);
+        const vd gain = inside ? simd::splat_d(1.0) : simd::splat_d(0.0);
+        vd r = gain - 1.0;
+        if (need_goal) {
+          const vd p_goal = simd::load_widen(ws.goal.data() + h);
+          r = reward_ == CartpoleReward::kGoalGated ? gain * p_goal - 1.0 : p_goal - 1.0;
+        }
+        simd::store_d(reward + h, stuck ? simd::splat_d(-1.0) : r);
+        const vm left = absorb_mask & ~in_box(o1, o2, o3);
+        std::memcpy(out_absorbed + h, &left, sizeof left);
       }
-      if (support_.clip && !support_.absorb) {
-        // theta wraps (the data covers the whole circle); the others stay in support.
-        for (std::size_t k = 1; k < 4; ++k) o[k] = std::clamp(o[k], support_.lo[k], support_.hi[k]);
+      for (int j = 0; j < m; ++j) {
+        // An angle more than a turn outside [-pi, pi]: only from a start state given so.
+        if (!(o[0][j] >= -kPi && o[0][j] < kPi)) o[0][j] = wrap(o[0][j]);
       }
-      const double p_goal = need_goal ? static_cast<double>(ws.goal(0, i)) : 0.0;
-      const bool inside = in_goal(o);
-      switch (reward_) {
-        case CartpoleReward::kExact: rewards[i] = inside ? 0.0 : -1.0; break;
-        case CartpoleReward::kGoalGated: rewards[i] = (inside ? p_goal : 0.0) - 1.0; break;
-        case CartpoleReward::kGoalNetwork: rewards[i] = p_goal - 1.0; break;
+      if (m < kTile) {
+        for (int v = 0; v < 4; ++v) std::copy_n(o[v], m, vars[v] + i0);
+        std::copy_n(reward, m, rewards + i0);
       }
+      for (int j = 0; j < m; ++j) absorbed[i0 + j] = out_absorbed[j] != 0 ? 1 : 0;
     }
   }
 
   bool in_goal(const double* state) const override {
     return std::abs(state[0]) < kGoal && std::abs(state[2]) < kGoal;
   }
-  bool absorbed(const double* state) const override {
-    return support_.clip && support_.absorb && !support_.inside(state);
-  }
+  bool absorbed(const double* state) const override { return absorbed_state(state); }
 
   double flops_per_step() const override {
-    double f = reward_ != CartpoleReward::kExact ? fused_goal_.flops_per_sample() : 0.0;
-    for (const FusedNetwork& net : fused_) f += net.flops_per_sample();
+    double f = reward_ != CartpoleReward::kExact ? tile_goal_.flops_per_sample() : 0.0;
+    for (const TileNetwork& net : tiles_) f += net.flops_per_sample();
     return f;
   }
 
@@ -250,11 +353,13 @@ class CartpoleModel final : public WorldModel {
   std::string plant_ = "cartpole";
   std::vector<Network> nets_;
   Network goal_;
-  std::vector<FusedNetwork> fused_;
-  FusedNetwork fused_goal_;
+  bool absorbed_state(const double* state) const { return support_.clip && support_.absorb && !support_.inside(state); }
+
+  std::vector<TileNetwork> tiles_;
+  TileNetwork tile_goal_;
   CartpoleReward reward_;
   Support support_;
-  int width_ = 1;
+  std::size_t scratch_ = 0;  // floats of tile scratch the widest network needs
 };
 
 // Per state variable: the range over the rows' states and next states, widened by

@@ -92,6 +92,18 @@ class WorldModel {
   // Floating-point operations of one step of one state (network products only).
   virtual double flops_per_step() const = 0;
 
+  // The fitness engine's fast path (cart-pole models): the same step on n rollouts
+  // held variable-major and stepped in place: state variable v of rollout i at
+  // vars[v][i], action j at actions[j][i]. absorbed[i] becomes 1 when rollout i is
+  // absorbed at the data's edge after the step (see absorbed()), else 0. step() is
+  // this step on a transposed copy, so both give the same values bit for bit, and
+  // each rollout's values depend on that rollout alone, never on n or on the other
+  // rollouts. Real-time safe. Models without it return false from has_column_step().
+  virtual bool has_column_step() const { return false; }
+  virtual void step_columns(ModelWorkspace& /*ws*/, int /*n*/, double* const* /*vars*/,
+                            const double* const* /*actions*/, double* /*rewards*/,
+                            unsigned char* /*absorbed*/) const {}
+
   // The "networks" object of the model file.
   virtual nlohmann::json networks_json() const = 0;
   // The optional "options" object of the model file (null: none).

@@ -1,0 +1,178 @@
+// The rollout kernels' arithmetic: the vectorised tanh, logistic and sin/cos within
+// their stated bounds (trainer/model/simd.hpp), the tile network against the Eigen
+// forward pass, and the cart-pole column step: each rollout's values depend on that
+// rollout alone.
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "trainer/model/simd.hpp"
+#include "trainer/model/tile_mlp.hpp"
+#include "trainer/model/world_model.hpp"
+
+namespace fuzzyrl::trainer {
+namespace {
+
+using simd::kLanes;
+
+// Largest |f(x) - reference(x)| over x = lo, lo + step, ... < hi, in float lanes.
+template <typename F, typename R>
+double max_error(float lo, float hi, float step, F f, R reference) {
+  double worst = 0;
+  float buf[kLanes];
+  float out[kLanes];
+  for (float x0 = lo; x0 < hi; x0 += step * kLanes) {
+    for (int l = 0; l < kLanes; ++l) buf[l] = x0 + step * static_cast<float>(l);
+    simd::store(out, f(simd::load(buf)));
+    for (int l = 0; l < kLanes; ++l) {
+      worst = std::max(worst, std::abs(static_cast<double>(out[l]) - reference(static_cast<double>(buf[l]))));
+    }
+  }
+  return worst;
+}
+
+TEST(Simd, TanhWithinItsBoundEverywhere) {
+  auto tanh_f = [](simd::vf x) { return simd::tanh_f(x); };
+  auto ref = [](double x) { return std::tanh(x); };
+  EXPECT_LE(max_error(-12.0F, 12.0F, 1e-5F, tanh_f, ref), 3e-6);
+  // Far out it is +-1 to float precision, and odd.
+  EXPECT_LE(max_error(-1e30F, 1e30F, 1e27F, tanh_f, ref), 1e-6);
+  float in[kLanes] = {0.0F, -0.0F, 1e-30F, -1e-30F, 0.5F, -0.5F, INFINITY, -INFINITY, NAN};
+  float out[kLanes];
+  simd::store(out, simd::tanh_f(simd::load(in)));
+  EXPECT_EQ(out[0], 0.0F);
+  EXPECT_EQ(out[4], -out[5]);
+  EXPECT_NEAR(out[6], 1.0F, 1e-6F);
+  EXPECT_NEAR(out[7], -1.0F, 1e-6F);
+  EXPECT_TRUE(std::isnan(out[8]));
+}
+
+TEST(Simd, LogisticWithinItsBound) {
+  EXPECT_LE(max_error(-30.0F, 30.0F, 1e-4F, [](simd::vf x) { return simd::logistic_f(x); },
+                      [](double x) { return 1.0 / (1.0 + std::exp(-x)); }),
+            2e-6);
+}
+
+TEST(Simd, SinCosWithinTheirBoundOnMinusPiToPi) {
+  const float pi = 3.14159265F;
+  auto sin_f = [](simd::vf x) {
+    simd::vf s, c;
+    simd::sincos_f(x, s, c);
+    return s;
+  };
+  auto cos_f = [](simd::vf x) {
+    simd::vf s, c;
+    simd::sincos_f(x, s, c);
+    return c;
+  };
+  EXPECT_LE(max_error(-pi, pi, 1e-6F, sin_f, [](double x) { return std::sin(x); }), 2e-7);
+  EXPECT_LE(max_error(-pi, pi, 1e-6F, cos_f, [](double x) { return std::cos(x); }), 2e-7);
+}
+
+Network random_network(int inputs, std::vector<int> hidden, int outputs, OutputKind kind) {
+  Network net = make_network(inputs, hidden, outputs, kind, 11);
+  for (int i = 0; i < inputs; ++i) {
+    net.in_mean(i) = 0.1F * static_cast<float>(i);
+    net.in_scale(i) = 0.5F + 0.25F * static_cast<float>(i);
+  }
+  return net;
+}
+
+TEST(TileNetwork, MatchesTheEigenForwardPass) {
+  for (const OutputKind kind : {OutputKind::kLinear, OutputKind::kLogistic}) {
+    // 32-wide and 13-wide layers (row blocks of 8, 4, 1), 4 outputs.
+    const Network net = random_network(6, {32, 13}, 4, kind);
+    const FusedNetwork fused(net);
+    const TileNetwork tile(fused);
+    constexpr int kT = TileNetwork::kTile;
+    MatrixF x = MatrixF::Random(6, kT) * 3.0F;
+    std::vector<float> in(6 * kT), scratch(tile.scratch_floats()), out(4 * kT);
+    for (int k = 0; k < 6; ++k) {
+      for (int j = 0; j < kT; ++j) in[static_cast<std::size_t>(k * kT + j)] = x(k, j);
+    }
+    tile.forward_tile(in.data(), scratch.data(), out.data());
+    MlpWorkspace ws(fused.max_width(), kT);
+    MatrixF ref(4, kT);
+    fused.forward(x, ws, ref);
+    for (int r = 0; r < 4; ++r) {
+      for (int j = 0; j < kT; ++j) EXPECT_NEAR(out[static_cast<std::size_t>(r * kT + j)], ref(r, j), 2e-5) << r << " " << j;
+    }
+  }
+}
+
+std::shared_ptr<const WorldModel> cart_model(bool joint, const char* reward) {
+  nlohmann::json nets;
+  if (joint) {
+    Network net = random_network(6, {32, 32}, 4, OutputKind::kLinear);
+    net.out_scale.setConstant(0.05F);
+    nets["d_state"] = network_to_json(net);
+  } else {
+    for (const char* n : {"d_theta", "d_theta_dot", "d_rho", "d_rho_dot"}) {
+      Network net = random_network(6, {16, 16}, 1, OutputKind::kLinear);
+      net.out_scale(0) = 0.05F;
+      nets[n] = network_to_json(net);
+    }
+  }
+  nets["goal"] = network_to_json(random_network(6, {8}, 1, OutputKind::kLogistic));
+  const nlohmann::json j{{"format", kModelFormat},
+                         {"format_version", kModelFormatVersion},
+                         {"plant", "cartpole"},
+                         {"networks", nets},
+                         {"options",
+                          {{"reward", reward},
+                           {"support", {{"lo", {-4.0, -3.0, -1.0, -2.0}}, {"hi", {4.0, 3.0, 1.0, 2.0}}, {"mode", "absorb"}}}}}};
+  return parse_world_model(j.dump(), "cart_model.json", "cartpole");
+}
+
+// n rollouts of varied states (some outside the support box, some near the goal).
+std::vector<double> varied_states(int n) {
+  std::vector<double> s(4 * static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double u = static_cast<double>(i) / n;
+    s[4 * i + 0] = -3.1 + 6.2 * u;
+    s[4 * i + 1] = 4.0 * std::sin(7.0 * u);
+    s[4 * i + 2] = 1.1 * std::cos(5.0 * u);
+    s[4 * i + 3] = 1.5 * std::sin(3.0 * u);
+  }
+  return s;
+}
+
+TEST(CartpoleColumnStep, EachRolloutDependsOnItselfAlone) {
+  for (const bool joint : {true, false}) {
+    for (const char* reward : {"exact", "goal_gated", "goal_network"}) {
+      const auto model = cart_model(joint, reward);
+      ASSERT_TRUE(model->has_column_step());
+      const int n = 77;  // two full tiles and a partial one
+      const std::vector<double> states = varied_states(n);
+      std::vector<double> actions(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i) actions[static_cast<std::size_t>(i)] = -40.0 + 80.0 * i / n;
+      auto ws = model->make_workspace(n);
+      std::vector<double> next(states.size()), rewards(static_cast<std::size_t>(n));
+      model->step(*ws, n, states.data(), actions.data(), next.data(), rewards.data());
+      // Each rollout alone, at the start of a tile, gives the same values bit for bit.
+      auto one = model->make_workspace(1);
+      for (int i = 0; i < n; ++i) {
+        std::vector<double> nx(4);
+        double r = 0;
+        model->step(*one, 1, &states[4 * static_cast<std::size_t>(i)], &actions[static_cast<std::size_t>(i)], nx.data(), &r);
+        for (int v = 0; v < 4; ++v) EXPECT_EQ(nx[static_cast<std::size_t>(v)], next[4 * static_cast<std::size_t>(i) + static_cast<std::size_t>(v)]) << i;
+        EXPECT_EQ(r, rewards[static_cast<std::size_t>(i)]) << i;
+        EXPECT_EQ(model->absorbed(nx.data()), model->absorbed(&next[4 * static_cast<std::size_t>(i)]));
+      }
+      // States outside the box stay put with reward -1; the others move.
+      int stuck = 0;
+      for (int i = 0; i < n; ++i) {
+        if (!model->absorbed(&states[4 * static_cast<std::size_t>(i)])) continue;
+        ++stuck;
+        EXPECT_EQ(rewards[static_cast<std::size_t>(i)], -1.0);
+        EXPECT_EQ(next[4 * static_cast<std::size_t>(i)], states[4 * static_cast<std::size_t>(i)]);
+      }
+      EXPECT_GT(stuck, 0);
+      EXPECT_LT(stuck, n);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace fuzzyrl::trainer
