@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "trainer/model/ib_model.hpp"
 #include "trainer/model/simd.hpp"
 #include "trainer/model/tile_mlp.hpp"
 #include "trainer/model/world_model.hpp"
@@ -171,6 +172,64 @@ TEST(CartpoleColumnStep, EachRolloutDependsOnItselfAlone) {
       EXPECT_GT(stuck, 0);
       EXPECT_LT(stuck, n);
     }
+  }
+}
+
+
+// The IB window model's column step: each rollout's values depend on itself alone,
+// the setpoint merged into one input gives the networks' values (to float rounding),
+// and a window holding two setpoints takes the full network.
+TEST(IbColumnStep, EachRolloutAloneAndTheSetpointMerge) {
+  Network c = random_network(186, {64, 64}, 1, OutputKind::kLinear);
+  Network f = random_network(186, {64, 64}, 1, OutputKind::kLinear);
+  c.in_scale.setConstant(50.0F);
+  f.in_scale.setConstant(50.0F);
+  c.out_mean(0) = 100.0F;
+  f.out_mean(0) = 50.0F;
+  const auto model = make_ib_model(c, f, IbInputs::kWindow, 0);
+  ASSERT_TRUE(model->has_column_step());
+  ASSERT_EQ(model->column_shift(), 6U);
+  const int n = 45;
+  std::vector<double> states(180 * static_cast<std::size_t>(n)), actions(3 * static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double p = 10.0 + i;  // one setpoint per rollout, held at every lag...
+    for (int lag = 0; lag < 30; ++lag) {
+      double* o = &states[180 * static_cast<std::size_t>(i) + 6 * static_cast<std::size_t>(lag)];
+      o[0] = 40 + 0.5 * lag + i;
+      o[1] = 60 - 0.3 * lag;
+      o[2] = 20 + 0.7 * i;
+      o[3] = p;
+      o[4] = 150 + 2.0 * lag;
+      o[5] = 80 + lag;
+    }
+    for (int k = 0; k < 3; ++k) actions[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(k)] = -0.9 + 0.04 * i + 0.3 * k;
+  }
+  states[180 * 7 + 6 * 12 + 3] = 55.0;  // ...but rollout 7's window holds two
+  auto ws = model->make_workspace(n);
+  std::vector<double> next(states.size()), rewards(static_cast<std::size_t>(n));
+  model->step(*ws, n, states.data(), actions.data(), next.data(), rewards.data());
+  auto one = model->make_workspace(1);
+  const FusedNetwork fc(c);
+  const FusedNetwork ff(f);
+  MlpWorkspace mws(64, 1);
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> nx(180);
+    double r = 0;
+    const double* s = &states[180 * static_cast<std::size_t>(i)];
+    model->step(*one, 1, s, &actions[3 * static_cast<std::size_t>(i)], nx.data(), &r);
+    for (int v = 0; v < 180; ++v) EXPECT_EQ(nx[static_cast<std::size_t>(v)], next[180 * static_cast<std::size_t>(i) + static_cast<std::size_t>(v)]) << i;
+    EXPECT_EQ(r, rewards[static_cast<std::size_t>(i)]) << i;
+    // The window shifts by one observation.
+    for (int v = 0; v < 174; ++v) EXPECT_EQ(nx[6 + static_cast<std::size_t>(v)], s[v]) << i;
+    // c and f as the Eigen forward pass of the full 186 inputs gives them.
+    MatrixF in(186, 1);
+    ib_features(IbInputs::kWindow, 0, s, &actions[3 * static_cast<std::size_t>(i)], in.data());
+    MatrixF oc(1, 1), of(1, 1);
+    fc.forward(in, mws, oc);
+    ff.forward(in, mws, of);
+    EXPECT_NEAR(nx[4], std::max(0.0, static_cast<double>(oc(0, 0))), 2e-3 * std::abs(oc(0, 0)) + 1e-3) << i;
+    EXPECT_NEAR(nx[5], std::max(0.0, static_cast<double>(of(0, 0))), 2e-3 * std::abs(of(0, 0)) + 1e-3) << i;
+    EXPECT_EQ(nx[3], s[3]);
   }
 }
 

@@ -161,6 +161,7 @@ class ModelEngine final : public FitnessEngine {
 
   using FitnessEngine::evaluate;
   std::uint64_t pruned_evaluations() const override { return pruned_.load(); }
+  std::uint64_t model_steps() const override { return steps_.load(); }
 
   void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out,
                 std::span<const double> floors) override {
@@ -273,6 +274,7 @@ class ModelEngine final : public FitnessEngine {
     for (int t = 0; t < r_.horizon; ++t) {
       pol.evaluate_batch(cur, n, ss_, w.actions.data(), w.scratch);
       model_->step(*w.ws, static_cast<int>(n), cur, w.actions.data(), next, w.rewards.data());
+      steps_ += n;
       for (std::size_t i = 0; i < n; ++i) ret[i] += discount * w.rewards[i];
       if (shaping != nullptr) {
         // Cart-pole model state: theta, theta_dot, rho, rho_dot. A rollout absorbed at
@@ -309,6 +311,7 @@ class ModelEngine final : public FitnessEngine {
   std::vector<unsigned char> task_pruned_;  // per task of the last evaluate()
   std::atomic<std::uint64_t> evaluations_{0};
   std::atomic<std::uint64_t> pruned_{0};
+  mutable std::atomic<std::uint64_t> steps_{0};
 };
 
 // ---------------------------------------------------------------------------
@@ -329,23 +332,28 @@ class ModelEngine final : public FitnessEngine {
 class ColumnEngine final : public FitnessEngine {
  public:
   static constexpr std::size_t kTaskColumns = 1024;
+  static constexpr std::size_t kTaskBytes = 32768;
 
   ColumnEngine(const FitnessSetup& setup, std::shared_ptr<const WorldModel> model)
       : spec_(spec_of(setup.plant)), model_(std::move(model)), r_(resolve(setup)), pool_(r_.threads) {
     starts_ = make_starts(setup, r_, false, nullptr);
     ss_ = model_->state_size();
-    // The column form holds up to four state variables and one action (the cart-pole's).
-    if (ss_ != spec_.inputs.size() || model_->action_size() != spec_.actions.size() || ss_ > 4 ||
-        spec_.actions.size() != 1) {
+    as_ = model_->action_size();
+    shift_ = model_->column_shift();
+    if (ss_ != spec_.inputs.size() || as_ != spec_.actions.size() || shift_ > ss_) {
       throw std::invalid_argument("model state/action sizes do not match plant '" + spec_.name + "'");
     }
-    capacity_ = std::max(kTaskColumns, static_cast<std::size_t>(starts_.n));
+    // A task's state columns stay within ~256 KiB (the cart-pole's 4 variables: 1,024
+    // columns; the IB window's 180: 182), and with floors hold a whole policy.
+    task_columns_ = std::clamp<std::size_t>(kTaskBytes / (8 * ss_), 64, kTaskColumns);
+    capacity_ = std::max(task_columns_, static_cast<std::size_t>(starts_.n));
     for (int w = 0; w < pool_.size(); ++w) workers_.push_back(make_worker());
   }
 
   const policy::PlantSpec& spec() const override { return spec_; }
   std::uint64_t evaluations() const override { return evaluations_.load(); }
   std::uint64_t pruned_evaluations() const override { return pruned_.load(); }
+  std::uint64_t model_steps() const override { return steps_.load(); }
   std::span<const double> rollout_returns() const override { return returns_; }
   std::span<const unsigned char> rollout_success() const override { return success_; }
 
@@ -365,15 +373,17 @@ class ColumnEngine final : public FitnessEngine {
     for (Worker& w : workers_) {
       if (w.scratch.size() < scratch) w.scratch.resize(scratch);
     }
-    const bool prune = std::any_of(floors.begin(), floors.end(), [](double f) { return std::isfinite(f); });
+    // Only the cart-pole prunes (see FitnessEngine::evaluate).
+    const bool prune = spec_.name == "cartpole" &&
+                       std::any_of(floors.begin(), floors.end(), [](double f) { return std::isfinite(f); });
     // Tasks: whole policies with floors (a policy's ceiling needs all its columns),
     // else equal runs of columns, at least one per thread.
     std::size_t per_task = 0;
     if (prune) {
-      per_task = std::max<std::size_t>(1, kTaskColumns / n_states) * n_states;
+      per_task = std::max<std::size_t>(1, task_columns_ / n_states) * n_states;
     } else {
       const std::size_t threads = static_cast<std::size_t>(pool_.size());
-      per_task = std::min(kTaskColumns, (total + threads - 1) / threads);
+      per_task = std::min(task_columns_, (total + threads - 1) / threads);
       per_task = std::max<std::size_t>(1, per_task);
     }
     const std::size_t tasks = (total + per_task - 1) / per_task;
@@ -400,8 +410,13 @@ class ColumnEngine final : public FitnessEngine {
   };
   struct Worker {
     std::unique_ptr<ModelWorkspace> ws;
-    std::vector<double> vars;  // ss_ x capacity: variable v of column i at v * capacity + i
-    std::vector<double> force, rewards, ret, shaping, scratch;
+    std::vector<double> store;     // ss_ x capacity: one block of columns per state variable
+    std::vector<double*> var;      // state variable v's block (rotated by window models)
+    std::vector<double*> var_at;   // the same offset to a segment, for the policy
+    std::vector<double> act_store;  // as_ x capacity
+    std::vector<double*> act;       // action j's block, and offset to a segment
+    std::vector<double*> act_at;
+    std::vector<double> rewards, ret, shaping, scratch, row;
     std::vector<unsigned char> absorbed, done;
     std::vector<std::size_t> column;  // the flat column each slot holds
     std::vector<Segment> segments;
@@ -411,8 +426,14 @@ class ColumnEngine final : public FitnessEngine {
   Worker make_worker() const {
     Worker w;
     w.ws = model_->make_workspace(static_cast<int>(capacity_));
-    w.vars.resize(ss_ * capacity_);
-    for (auto* v : {&w.force, &w.rewards, &w.ret, &w.shaping}) v->resize(capacity_);
+    w.store.resize(ss_ * capacity_);
+    for (std::size_t v = 0; v < ss_; ++v) w.var.push_back(w.store.data() + v * capacity_);
+    w.var_at.resize(ss_);
+    w.act_store.resize(as_ * capacity_);
+    for (std::size_t j = 0; j < as_; ++j) w.act.push_back(w.act_store.data() + j * capacity_);
+    w.act_at.resize(as_);
+    for (auto* v : {&w.rewards, &w.ret, &w.shaping}) v->resize(capacity_);
+    w.row.resize(ss_);
     w.absorbed.resize(capacity_);
     w.done.resize(capacity_);
     w.column.resize(capacity_);
@@ -421,10 +442,9 @@ class ColumnEngine final : public FitnessEngine {
     return w;
   }
 
-  bool in_goal(const Worker& w, std::size_t i) const {
-    double s[4];
-    for (std::size_t v = 0; v < ss_; ++v) s[v] = w.vars[v * capacity_ + i];
-    return model_->in_goal(s);
+  bool in_goal(Worker& w, std::size_t i) const {
+    for (std::size_t v = 0; v < ss_; ++v) w.row[v] = w.var[v][i];
+    return model_->in_goal(w.row.data());
   }
 
   // A finished column's figures into the engine's per-rollout arrays; returns what it
@@ -448,7 +468,7 @@ class ColumnEngine final : public FitnessEngine {
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t c = c0 + i;
       const std::size_t s = c % n_states;
-      for (std::size_t v = 0; v < ss_; ++v) w.vars[v * capacity_ + i] = starts_.model[s * ss_ + v];
+      for (std::size_t v = 0; v < ss_; ++v) w.var[v][i] = starts_.model[s * ss_ + v];
       w.column[i] = c;
       w.ret[i] = 0.0;
       w.shaping[i] = 0.0;
@@ -458,20 +478,18 @@ class ColumnEngine final : public FitnessEngine {
         w.finished.push_back(0.0);
       }
     }
-    double* vars[4];
-    const double* cvars[4];
-    double* force = w.force.data();
-    const double* cforce = force;
     double discount = 1.0;
+    std::uint64_t steps = 0;
     for (int t = 0; t < r_.horizon && n > 0; ++t) {
-      for (std::size_t v = 0; v < ss_; ++v) cvars[v] = vars[v] = w.vars.data() + v * capacity_;
+      steps += n;
       for (const Segment& seg : w.segments) {
-        const double* cols[4];
-        for (std::size_t v = 0; v < ss_; ++v) cols[v] = cvars[v] + seg.begin;
-        double* act = force + seg.begin;
-        policies[seg.policy]->evaluate_columns(cols, seg.end - seg.begin, &act, w.scratch);
+        for (std::size_t v = 0; v < ss_; ++v) w.var_at[v] = w.var[v] + seg.begin;
+        for (std::size_t j = 0; j < as_; ++j) w.act_at[j] = w.act[j] + seg.begin;
+        policies[seg.policy]->evaluate_columns(w.var_at.data(), seg.end - seg.begin, w.act_at.data(), w.scratch);
       }
-      model_->step_columns(*w.ws, static_cast<int>(n), vars, &cforce, w.rewards.data(), w.absorbed.data());
+      model_->step_columns(*w.ws, static_cast<int>(n), w.var.data(), w.act.data(), w.rewards.data(), w.absorbed.data());
+      // A window model wrote the new observation over the oldest lag: rotate it to lag 0.
+      if (shift_ > 0) std::rotate(w.var.begin(), w.var.end() - static_cast<std::ptrdiff_t>(shift_), w.var.end());
       for (std::size_t i = 0; i < n; ++i) w.ret[i] += discount * w.rewards[i];
       if (r_.goal_shaping > 0) {
         // A rollout absorbed at the data's edge pays the full cost: where it stopped is
@@ -479,7 +497,7 @@ class ColumnEngine final : public FitnessEngine {
         // rest there).
         for (std::size_t i = 0; i < n; ++i) {
           if (w.rewards[i] >= 0) continue;
-          const double cost = w.absorbed[i] != 0 ? 1.0 : tip_cost(vars[0][i], vars[2][i]);
+          const double cost = w.absorbed[i] != 0 ? 1.0 : tip_cost(w.var[0][i], w.var[2][i]);
           w.shaping[i] += discount * r_.goal_shaping * cost;
         }
       }
@@ -526,6 +544,7 @@ class ColumnEngine final : public FitnessEngine {
       if (removed) n = compact(w);
     }
     for (std::size_t i = 0; i < n; ++i) (void)finish(w, i, true, in_goal(w, i));
+    steps_ += steps;
   }
 
   // Drops the slots marked done, keeping the order; rebuilds the segments (a segment
@@ -539,7 +558,7 @@ class ColumnEngine final : public FitnessEngine {
       for (std::size_t i = seg.begin; i < seg.end; ++i) {
         if (w.done[i] != 0) continue;
         if (out != i) {
-          for (std::size_t v = 0; v < ss_; ++v) w.vars[v * capacity_ + out] = w.vars[v * capacity_ + i];
+          for (std::size_t v = 0; v < ss_; ++v) w.var[v][out] = w.var[v][i];
           w.ret[out] = w.ret[i];
           w.shaping[out] = w.shaping[i];
           w.column[out] = w.column[i];
@@ -562,6 +581,9 @@ class ColumnEngine final : public FitnessEngine {
   ThreadPool pool_;
   Starts starts_;
   std::size_t ss_ = 0;
+  std::size_t as_ = 0;
+  std::size_t shift_ = 0;  // WorldModel::column_shift()
+  std::size_t task_columns_ = 0;
   std::size_t capacity_ = 0;
   std::vector<Worker> workers_;
   std::vector<double> returns_;
@@ -570,6 +592,7 @@ class ColumnEngine final : public FitnessEngine {
   std::vector<unsigned char> policy_pruned_;  // per policy of the last evaluate()
   std::atomic<std::uint64_t> evaluations_{0};
   std::atomic<std::uint64_t> pruned_{0};
+  std::atomic<std::uint64_t> steps_{0};
 };
 
 // ---------------------------------------------------------------------------
@@ -623,7 +646,9 @@ class RealEngine final : public FitnessEngine {
     });
     reduce(returns_, shaping_, success_, policies.size(), n_states, r_.failure_penalty, out);
     evaluations_ += policies.size();
+    steps_ += policies.size() * n_states * static_cast<std::uint64_t>(r_.horizon);
   }
+  std::uint64_t model_steps() const override { return steps_.load(); }
 
  private:
   struct Worker {
@@ -669,6 +694,7 @@ class RealEngine final : public FitnessEngine {
   std::vector<double> shaping_;  // goal shaping costs (zeros when off)
   std::vector<unsigned char> success_;
   std::atomic<std::uint64_t> evaluations_{0};
+  std::atomic<std::uint64_t> steps_{0};
 };
 
 }  // namespace

@@ -112,6 +112,9 @@ class FitnessEngine {
   virtual std::uint64_t evaluations() const = 0;
   // Of those, the ones stopped early below their floor.
   virtual std::uint64_t pruned_evaluations() const { return 0; }
+  // Model (or plant) steps of single rollouts actually taken so far: what the work
+  // was, with the steps absorbed and pruned rollouts skipped left out.
+  virtual std::uint64_t model_steps() const = 0;
   // The rollouts of the last evaluate(), policy-major (policy i, start state s at
   // i * n_states + s): the paper's discounted return (failure_penalty and goal_shaping
   // not counted) and whether the rollout ended in the goal (cart-pole; 0 on the IB).

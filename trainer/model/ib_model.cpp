@@ -10,6 +10,7 @@
 
 #include "plants/ib/ib.hpp"
 #include "plants/ib/ib_steering.hpp"
+#include "trainer/model/tile_mlp.hpp"
 
 namespace fuzzyrl::trainer {
 namespace {
@@ -115,17 +116,61 @@ void window_inputs(const double* window, const double* action, float* in) {
   in[kIbWindowSize + 5] = static_cast<float>(plants::ib_next_shift(window[2], a2));
 }
 
+constexpr int kTile = TileNetwork::kTile;
+
 class IbWorkspace final : public ModelWorkspace {
  public:
-  IbWorkspace(int inputs, int width, int capacity)
-      : in(inputs, capacity), c(1, capacity), f(1, capacity), derived(static_cast<std::size_t>(capacity)), mlp(width, capacity) {}
-  int capacity() const override { return static_cast<int>(in.cols()); }
-  MatrixF in;
-  MatrixF c;
-  MatrixF f;
-  std::vector<Derived> derived;
-  MlpWorkspace mlp;
+  IbWorkspace(int capacity, int inputs, int merged_inputs, std::size_t scratch_floats)
+      : capacity_(capacity),
+        columns(static_cast<std::size_t>(kIbWindowSize + 3) * static_cast<std::size_t>(capacity)),
+        var(kIbWindowSize),
+        act(3),
+        absorbed(static_cast<std::size_t>(capacity)),
+        column(static_cast<std::size_t>(inputs)),
+        in(static_cast<std::size_t>(inputs) * kTile),
+        merged(static_cast<std::size_t>(merged_inputs) * kTile),
+        scratch(scratch_floats) {}
+  int capacity() const override { return capacity_; }
+  int capacity_;
+  // step() of the window layout: the states and actions transposed into columns.
+  std::vector<double> columns;
+  std::vector<double*> var;
+  std::vector<double*> act;
+  std::vector<unsigned char> absorbed;
+  std::vector<float> column;  // one state's network inputs
+  std::vector<float> in;      // a tile of them (rows of kTile)
+  std::vector<float> merged;  // window layout: the tile with the setpoint once
+  std::vector<float> scratch;
+  std::array<float, kTile> c{}, f{}, c_full{}, f_full{};
+  std::array<Derived, kTile> derived{};
+  std::array<bool, kTile> setpoint_held{};  // window layout: every lag's p equal
 };
+
+// The window layout's first layer when the setpoint p is the same at every lag (as in
+// every state the model steps from data: the benchmark holds p and the model keeps
+// it): the 30 p columns summed into the one of lag 0, so a step multiplies 157 inputs
+// instead of 186. `kept` maps each kept input to its place in the full input vector.
+std::vector<Layer> merge_setpoint(const std::vector<Layer>& layers, std::vector<int>& kept) {
+  std::vector<Layer> out = layers;
+  const Layer& first = layers.front();
+  kept.clear();
+  for (int k = 0; k < static_cast<int>(first.weight.cols()); ++k) {
+    const bool lagged_p = k < kIbWindowSize && k % kIbObsCount == 3 && k >= kIbObsCount;
+    if (!lagged_p) kept.push_back(k);
+  }
+  Layer& m = out.front();
+  m.weight.resize(first.weight.rows(), static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t j = 0; j < kept.size(); ++j) m.weight.col(static_cast<Eigen::Index>(j)) = first.weight.col(kept[j]);
+  // p at lag 0 is kept input 3; add the other lags' weights to it, oldest last.
+  for (int lag = 1; lag < kIbHistoryLen; ++lag) m.weight.col(3) += first.weight.col(kIbObsCount * lag + 3);
+  return out;
+}
+
+double flops_of(const std::vector<Layer>& layers) {
+  double f = 0.0;
+  for (const Layer& l : layers) f += 2.0 * static_cast<double>(l.weight.size()) + static_cast<double>(l.bias.size());
+  return f;
+}
 
 class IbWorldModel final : public WorldModel {
  public:
@@ -137,9 +182,17 @@ class IbWorldModel final : public WorldModel {
     check_shape(c_, "c");
     check_shape(f_, "f");
     (void)goldstone();  // built here, not in the first step (which must not allocate)
-    fused_c_ = FusedNetwork(c_);
-    fused_f_ = FusedNetwork(f_);
-    width_ = std::max(fused_c_.max_width(), fused_f_.max_width());
+    const FusedNetwork fused_c(c_);
+    const FusedNetwork fused_f(f_);
+    tile_c_ = TileNetwork(fused_c);
+    tile_f_ = TileNetwork(fused_f);
+    scratch_ = std::max(tile_c_.scratch_floats(), tile_f_.scratch_floats());
+    if (inputs_ == IbInputs::kWindow) {
+      const std::vector<Layer> mc = merge_setpoint(fused_c.layers(), kept_);
+      const std::vector<Layer> mf = merge_setpoint(fused_f.layers(), kept_);
+      merged_c_ = TileNetwork(mc, OutputKind::kLinear, flops_of(mc));
+      merged_f_ = TileNetwork(mf, OutputKind::kLinear, flops_of(mf));
+    }
   }
 
   const std::string& plant() const override { return plant_; }
@@ -150,55 +203,159 @@ class IbWorldModel final : public WorldModel {
   int lags() const { return lags_; }
 
   std::unique_ptr<ModelWorkspace> make_workspace(int capacity) const override {
-    return std::make_unique<IbWorkspace>(ib_network_inputs(inputs_, lags_), width_, capacity);
+    return std::make_unique<IbWorkspace>(capacity, ib_network_inputs(inputs_, lags_), static_cast<int>(kept_.size()),
+                                         scratch_);
   }
+
+  // The window layout steps in columns (step() transposes into them); the features
+  // layout tile by tile from rows.
+  bool has_column_step() const override { return inputs_ == IbInputs::kWindow; }
+  std::size_t column_shift() const override { return kIbObsCount; }
 
   void step(ModelWorkspace& base, int n, const double* states, const double* actions, double* next,
             double* rewards) const override {
     auto& ws = static_cast<IbWorkspace&>(base);
-    for (int i = 0; i < n; ++i) {
-      float* in = ws.in.col(i).data();
-      if (inputs_ == IbInputs::kWindow) {
-        window_inputs(states + kIbWindowSize * i, actions + 3 * i, in);
-      } else {
-        ws.derived[static_cast<std::size_t>(i)] = features(lags_, states + kIbWindowSize * i, actions + 3 * i, in);
-      }
+    if (inputs_ == IbInputs::kWindow) {
+      step_rows_through_columns(ws, n, states, actions, next, rewards);
+    } else {
+      step_features(ws, n, states, actions, next, rewards);
     }
-    const auto in = ws.in.leftCols(n);
-    fused_c_.forward(in, ws.mlp, ws.c.leftCols(n));
-    fused_f_.forward(in, ws.mlp, ws.f.leftCols(n));
-    for (int i = 0; i < n; ++i) {
-      const double* s = states + kIbWindowSize * i;
-      double* o = next + kIbWindowSize * i;
-      const double out_c = static_cast<double>(ws.c(0, i));
-      const double out_f = static_cast<double>(ws.f(0, i));
-      double c = 0;
-      double f = 0;
-      if (inputs_ == IbInputs::kWindow) {
+  }
+
+  // Window layout, tile by tile (kTile rollouts, a partial last tile padded with zeros):
+  // the inputs row by row from the columns (the setpoint once when every lag holds the
+  // same), both networks on the tile, the exact parts of the step, and the new
+  // observation over the oldest lag (column_shift()).
+  void step_columns(ModelWorkspace& base, int n, double* const* vars, const double* const* actions, double* rewards,
+                    unsigned char* absorbed) const override {
+    auto& ws = static_cast<IbWorkspace&>(base);
+    const auto n_in = static_cast<std::size_t>(ib_network_inputs(inputs_, lags_));
+    constexpr int kOldest = kIbWindowSize - kIbObsCount;
+    for (int i0 = 0; i0 < n; i0 += kTile) {
+      const int m = std::min(kTile, n - i0);
+      // The clipped action and the new steerings (network inputs 180..185).
+      alignas(64) double extra[6][kTile] = {};
+      bool all_held = true;
+      for (int j = 0; j < m; ++j) {
+        const int i = i0 + j;
+        bool held = true;
+        for (int lag = 1; lag < kIbHistoryLen; ++lag) held = held && vars[kIbObsCount * lag + 3][i] == vars[3][i];
+        ws.setpoint_held[static_cast<std::size_t>(j)] = held;
+        all_held = all_held && held;
+        for (int k = 0; k < 3; ++k) extra[k][j] = std::clamp(actions[k][i], -1.0, 1.0);
+        extra[3][j] = plants::ib_next_velocity(vars[0][i], extra[0][j]);
+        extra[4][j] = plants::ib_next_gain(vars[1][i], extra[1][j]);
+        extra[5][j] = plants::ib_next_shift(vars[2][i], extra[2][j]);
+      }
+      for (int j = m; j < kTile; ++j) ws.setpoint_held[static_cast<std::size_t>(j)] = true;
+      auto fill_row = [&](int k, float* row) {
+        const double* src = k < kIbWindowSize ? vars[k] + i0 : extra[k - kIbWindowSize];
+        for (int j = 0; j < m; ++j) row[j] = static_cast<float>(src[j]);
+        for (int j = m; j < kTile; ++j) row[j] = 0.0F;
+      };
+      for (std::size_t r = 0; r < kept_.size(); ++r) fill_row(kept_[r], ws.merged.data() + r * kTile);
+      merged_c_.forward_tile(ws.merged.data(), ws.scratch.data(), ws.c.data());
+      merged_f_.forward_tile(ws.merged.data(), ws.scratch.data(), ws.f.data());
+      if (!all_held) {
+        // A rollout whose window holds more than one setpoint takes the full network.
+        for (std::size_t k = 0; k < n_in; ++k) fill_row(static_cast<int>(k), ws.in.data() + k * kTile);
+        tile_c_.forward_tile(ws.in.data(), ws.scratch.data(), ws.c_full.data());
+        tile_f_.forward_tile(ws.in.data(), ws.scratch.data(), ws.f_full.data());
+        for (std::size_t j = 0; j < static_cast<std::size_t>(kTile); ++j) {
+          if (ws.setpoint_held[j]) continue;
+          ws.c[j] = ws.c_full[j];
+          ws.f[j] = ws.f_full[j];
+        }
+      }
+      for (int j = 0; j < m; ++j) {
+        const int i = i0 + j;
         // Consumption and fatigue are non-negative in the benchmark; a network may
         // undershoot slightly near zero.
-        c = std::max(0.0, out_c);
-        f = std::max(0.0, out_f);
-      } else {
+        const double c = std::max(0.0, static_cast<double>(ws.c[static_cast<std::size_t>(j)]));
+        const double f = std::max(0.0, static_cast<double>(ws.f[static_cast<std::size_t>(j)]));
+        const double v = plants::ib_next_velocity(vars[0][i], actions[0][i]);
+        const double g = plants::ib_next_gain(vars[1][i], actions[1][i]);
+        const double h = plants::ib_next_shift(vars[2][i], actions[2][i]);
+        const double p = vars[3][i];
+        vars[kOldest + 0][i] = v;
+        vars[kOldest + 1][i] = g;
+        vars[kOldest + 2][i] = h;
+        vars[kOldest + 3][i] = p;
+        vars[kOldest + 4][i] = c;
+        vars[kOldest + 5][i] = f;
+        rewards[i] = -c - 3.0 * f;
+        absorbed[i] = 0;
+      }
+    }
+  }
+
+  // step() of the window layout: the rows transposed into the workspace's columns, the
+  // column step, and the shifted window back into rows.
+  void step_rows_through_columns(IbWorkspace& ws, int n, const double* states, const double* actions, double* next,
+                                 double* rewards) const {
+    const auto cap = static_cast<std::size_t>(ws.capacity());
+    for (std::size_t v = 0; v < static_cast<std::size_t>(kIbWindowSize); ++v) ws.var[v] = ws.columns.data() + v * cap;
+    for (std::size_t k = 0; k < 3; ++k) ws.act[k] = ws.columns.data() + (kIbWindowSize + k) * cap;
+    for (int i = 0; i < n; ++i) {
+      for (int v = 0; v < kIbWindowSize; ++v) ws.var[static_cast<std::size_t>(v)][i] = states[kIbWindowSize * i + v];
+      for (int k = 0; k < 3; ++k) ws.act[static_cast<std::size_t>(k)][i] = actions[3 * i + k];
+    }
+    const double* act[3] = {ws.act[0], ws.act[1], ws.act[2]};
+    step_columns(ws, n, ws.var.data(), act, rewards, ws.absorbed.data());
+    for (int i = 0; i < n; ++i) {
+      double* o = next + kIbWindowSize * i;
+      for (int k = 0; k < kIbObsCount; ++k) o[k] = ws.var[static_cast<std::size_t>(kIbWindowSize - kIbObsCount + k)][i];
+      std::copy(states + kIbWindowSize * i, states + kIbWindowSize * i + (kIbWindowSize - kIbObsCount), o + kIbObsCount);
+    }
+  }
+
+  // Features layout, tile by tile: each state's features into the tile's rows, both
+  // networks on the tile, then the exact parts of the step per state.
+  void step_features(IbWorkspace& ws, int n, const double* states, const double* actions, double* next,
+                     double* rewards) const {
+    const auto n_in = static_cast<std::size_t>(ib_network_inputs(inputs_, lags_));
+    for (int i0 = 0; i0 < n; i0 += kTile) {
+      const int m = std::min(kTile, n - i0);
+      for (int j = 0; j < kTile; ++j) {
+        float* col = ws.column.data();
+        if (j < m) {
+          const int i = i0 + j;
+          ws.derived[static_cast<std::size_t>(j)] = features(lags_, states + kIbWindowSize * i, actions + 3 * i, col);
+        } else {
+          std::fill(ws.column.begin(), ws.column.end(), 0.0F);
+        }
+        for (std::size_t k = 0; k < n_in; ++k) ws.in[k * kTile + static_cast<std::size_t>(j)] = col[k];
+      }
+      tile_c_.forward_tile(ws.in.data(), ws.scratch.data(), ws.c.data());
+      tile_f_.forward_tile(ws.in.data(), ws.scratch.data(), ws.f.data());
+      for (int j = 0; j < m; ++j) {
+        const int i = i0 + j;
+        const double* s = states + kIbWindowSize * i;
+        double* o = next + kIbWindowSize * i;
         // Into the benchmark's bands (ib_model.hpp): the expected c lies in
         // oc + [0, 25 (1 + max P)], f in [fb / 3, fb].
-        const Derived& d = ws.derived[static_cast<std::size_t>(i)];
-        c = d.oc_next + std::clamp(out_c, 0.0, kResidualMax);
-        f = std::clamp((d.fb_next + 1.0) * out_f, d.fb_next / 3.0, d.fb_next);
+        const Derived& d = ws.derived[static_cast<std::size_t>(j)];
+        const double c = d.oc_next + std::clamp(static_cast<double>(ws.c[static_cast<std::size_t>(j)]), 0.0, kResidualMax);
+        const double f = std::clamp((d.fb_next + 1.0) * static_cast<double>(ws.f[static_cast<std::size_t>(j)]),
+                                    d.fb_next / 3.0, d.fb_next);
+        o[0] = plants::ib_next_velocity(s[0], actions[3 * i]);
+        o[1] = plants::ib_next_gain(s[1], actions[3 * i + 1]);
+        o[2] = plants::ib_next_shift(s[2], actions[3 * i + 2]);
+        o[3] = s[3];
+        o[4] = c;
+        o[5] = f;
+        std::copy(s, s + (kIbWindowSize - kIbObsCount), o + kIbObsCount);
+        rewards[i] = -c - 3.0 * f;
       }
-      o[0] = plants::ib_next_velocity(s[0], actions[3 * i]);
-      o[1] = plants::ib_next_gain(s[1], actions[3 * i + 1]);
-      o[2] = plants::ib_next_shift(s[2], actions[3 * i + 2]);
-      o[3] = s[3];
-      o[4] = c;
-      o[5] = f;
-      std::copy(s, s + (kIbWindowSize - kIbObsCount), o + kIbObsCount);
-      rewards[i] = -c - 3.0 * f;
     }
   }
 
   bool in_goal(const double* /*state*/) const override { return false; }
-  double flops_per_step() const override { return fused_c_.flops_per_sample() + fused_f_.flops_per_sample(); }
+  // What a step multiplies: the window layout with its setpoint columns merged.
+  double flops_per_step() const override {
+    return inputs_ == IbInputs::kWindow ? merged_c_.flops_per_sample() + merged_f_.flops_per_sample()
+                                        : tile_c_.flops_per_sample() + tile_f_.flops_per_sample();
+  }
 
   nlohmann::json networks_json() const override { return {{"c", network_to_json(c_)}, {"f", network_to_json(f_)}}; }
 
@@ -223,9 +380,13 @@ class IbWorldModel final : public WorldModel {
   Network f_;
   IbInputs inputs_;
   int lags_;
-  FusedNetwork fused_c_;
-  FusedNetwork fused_f_;
-  int width_ = 1;
+  TileNetwork tile_c_;
+  TileNetwork tile_f_;
+  // Window layout: the networks with the setpoint's lags merged, and which inputs stay.
+  TileNetwork merged_c_;
+  TileNetwork merged_f_;
+  std::vector<int> kept_;
+  std::size_t scratch_ = 0;
 };
 
 // ---------------------------------------------------------------------------

@@ -67,9 +67,14 @@ inline vf splat(float x) { return vf{} + x; }
 
 // min and max with the x86 rule for NaN: the second operand is returned when either
 // is NaN (so vmin(c, x) passes a NaN x through). One instruction with AVX-512.
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__clang__)
 inline vf vmin(vf a, vf b) { return _mm512_min_ps(a, b); }
 inline vf vmax(vf a, vf b) { return _mm512_max_ps(a, b); }
+#elif defined(__AVX512F__)
+// GCC's _mm512_min_ps passes an "undefined" vector that -Wmaybe-uninitialized flags;
+// the builtin with every lane selected is the same instruction.
+inline vf vmin(vf a, vf b) { return __builtin_ia32_minps512_mask(a, b, a, static_cast<__mmask16>(-1), _MM_FROUND_CUR_DIRECTION); }
+inline vf vmax(vf a, vf b) { return __builtin_ia32_maxps512_mask(a, b, a, static_cast<__mmask16>(-1), _MM_FROUND_CUR_DIRECTION); }
 #else
 inline vf vmin(vf a, vf b) { return a < b ? a : b; }
 inline vf vmax(vf a, vf b) { return a > b ? a : b; }

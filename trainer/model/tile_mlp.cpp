@@ -2,6 +2,7 @@
 #include "trainer/model/tile_mlp.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace fuzzyrl::trainer {
 namespace {
@@ -92,9 +93,14 @@ void layer(const float* weight_t, const float* bias, int rows, int cols, const f
 
 }  // namespace
 
-TileNetwork::TileNetwork(const FusedNetwork& net)
-    : output_(net.output()), inputs_(net.inputs()), outputs_(net.outputs()), flops_(net.flops_per_sample()) {
-  for (const Layer& l : net.layers()) {
+TileNetwork::TileNetwork(const FusedNetwork& net) : TileNetwork(net.layers(), net.output(), net.flops_per_sample()) {}
+
+TileNetwork::TileNetwork(const std::vector<Layer>& layers, OutputKind output, double flops)
+    : output_(output), flops_(flops) {
+  if (layers.empty()) throw std::invalid_argument("network has no layers");
+  inputs_ = static_cast<int>(layers.front().weight.cols());
+  outputs_ = static_cast<int>(layers.back().weight.rows());
+  for (const Layer& l : layers) {
     PackedLayer p;
     p.rows = static_cast<int>(l.weight.rows());
     p.cols = static_cast<int>(l.weight.cols());

@@ -31,6 +31,9 @@ class TileNetwork {
 
   TileNetwork() = default;
   explicit TileNetwork(const FusedNetwork& net);
+  // From inference layers directly (e.g. a first layer whose columns of inputs that are
+  // always equal were summed into one); `flops` is what one column is counted as.
+  TileNetwork(const std::vector<Layer>& layers, OutputKind output, double flops);
 
   int inputs() const { return inputs_; }
   int outputs() const { return outputs_; }

@@ -99,7 +99,12 @@ class WorldModel {
   // this step on a transposed copy, so both give the same values bit for bit, and
   // each rollout's values depend on that rollout alone, never on n or on the other
   // rollouts. Real-time safe. Models without it return false from has_column_step().
+  // A window model (the IB: its state is the last 30 observations, lag-major) writes
+  // the new observation into the arrays of the oldest lag, vars[state_size -
+  // column_shift() ..], and the caller rotates its array of pointers right by
+  // column_shift() so they become lag 0 (no copying of the window). 0: stepped in place.
   virtual bool has_column_step() const { return false; }
+  virtual std::size_t column_shift() const { return 0; }
   virtual void step_columns(ModelWorkspace& /*ws*/, int /*n*/, double* const* /*vars*/,
                             const double* const* /*actions*/, double* /*rewards*/,
                             unsigned char* /*absorbed*/) const {}
