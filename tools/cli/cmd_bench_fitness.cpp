@@ -10,10 +10,11 @@
 // included: its model steps/s counts the steps actually taken.
 //
 // Figures: evaluations/s (median over --repeats timed batches), model steps/s, network
-// GFLOP/s (the networks' multiply-adds of the steps taken), and two references, each the
-// best of 5 runs of the same networks' layers over 1,024 columns: `kernel` (the engine's
-// own kernel with its activations: what the rollouts run) and `gemm` (a plain Eigen
-// float GEMM of each layer's shape). The ratios say how much of those the rollouts keep.
+// GFLOP/s (the networks' multiply-adds of the steps taken), and two references on one
+// thread, each the best of 5 runs of the same networks' layers over 1,024 columns:
+// `kernel` (the engine's own tile kernel with its activations: what the rollouts run)
+// and `gemm` (a plain Eigen float GEMM of each layer's shape). The shares (per thread)
+// say how much of those the rollouts keep.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -168,9 +169,9 @@ double best_rate(double flops, Fn fn) {
   return best;
 }
 
-// The engine's kernel on the model's networks: tiles (the column engine) or Eigen's
-// column blocks with their activations (the block engine), 1,024 columns.
-double kernel_rate(const std::vector<trainer::Network>& nets, bool tiles, int block) {
+// The engine's kernel on the model's networks (every model steps its networks in
+// tiles), 1,024 columns, one thread.
+double kernel_rate(const std::vector<trainer::Network>& nets) {
   constexpr int kColumns = 1024;
   double flops = 0;
   std::vector<trainer::FusedNetwork> fused;
@@ -178,41 +179,22 @@ double kernel_rate(const std::vector<trainer::Network>& nets, bool tiles, int bl
     fused.emplace_back(n);
     flops += fused.back().flops_per_sample() * kColumns;
   }
-  if (tiles) {
-    std::vector<trainer::TileNetwork> tile;
-    std::size_t scratch = 0;
-    int width = 0;
-    for (const auto& f : fused) {
-      tile.emplace_back(f);
-      scratch = std::max(scratch, tile.back().scratch_floats());
-      width = std::max({width, f.inputs(), f.outputs()});
-    }
-    constexpr int kT = trainer::TileNetwork::kTile;
-    std::vector<float> in(static_cast<std::size_t>(width) * kColumns, 0.3F), buf(scratch),
-        out(static_cast<std::size_t>(width) * kT);
-    for (std::size_t i = 0; i < in.size(); ++i) in[i] = 0.001F * static_cast<float>(i % 997);
-    return best_rate(flops, [&](int reps) {
-      for (int r = 0; r < reps; ++r) {
-        for (int t = 0; t < kColumns / kT; ++t) {
-          for (const auto& net : tile) net.forward_tile(in.data() + static_cast<std::ptrdiff_t>(t) * width * kT, buf.data(), out.data());
-        }
-      }
-    });
-  }
+  std::vector<trainer::TileNetwork> tile;
+  std::size_t scratch = 0;
   int width = 0;
-  int inputs = 0;
   for (const auto& f : fused) {
-    width = std::max(width, f.max_width());
-    inputs = std::max(inputs, f.inputs());
+    tile.emplace_back(f);
+    scratch = std::max(scratch, tile.back().scratch_floats());
+    width = std::max({width, f.inputs(), f.outputs()});
   }
-  const trainer::MatrixF in = trainer::MatrixF::Random(inputs, block);
-  trainer::MlpWorkspace ws(width, block);
-  std::vector<trainer::MatrixF> out;
-  for (const auto& f : fused) out.emplace_back(f.outputs(), block);
+  constexpr int kT = trainer::TileNetwork::kTile;
+  std::vector<float> in(static_cast<std::size_t>(width) * kColumns, 0.3F), buf(scratch),
+      out(static_cast<std::size_t>(width) * kT);
+  for (std::size_t i = 0; i < in.size(); ++i) in[i] = 0.001F * static_cast<float>(i % 997);
   return best_rate(flops, [&](int reps) {
     for (int r = 0; r < reps; ++r) {
-      for (int b = 0; b < kColumns / block; ++b) {
-        for (std::size_t k = 0; k < fused.size(); ++k) fused[k].forward(in.topRows(fused[k].inputs()), ws, out[k]);
+      for (int t = 0; t < kColumns / kT; ++t) {
+        for (const auto& net : tile) net.forward_tile(in.data() + static_cast<std::ptrdiff_t>(t) * width * kT, buf.data(), out.data());
       }
     }
   });
@@ -306,7 +288,7 @@ void run(const Options& o) {
                          model->options_json().value("reward", std::string("exact")) != "exact";
   const std::vector<trainer::Network> nets = networks_of(*model, with_goal);
   std::fprintf(stderr, "bench fitness: the network kernel and GEMM alone (best of 5 each)\n");
-  const double kernel = kernel_rate(nets, model->has_column_step(), r.block);
+  const double kernel = kernel_rate(nets);
   const double gemm = gemm_rate(nets);
 
   const json result{{"command", "bench fitness"},
@@ -324,10 +306,11 @@ void run(const Options& o) {
                     {"model_steps_per_s", steps_s},
                     {"flops_per_step", model->flops_per_step()},
                     {"network_gflops", gflops},
+                    {"network_gflops_per_thread", gflops / r.threads},
                     {"kernel_gflops_best_of_5", kernel},
                     {"gemm_gflops_best_of_5", gemm},
-                    {"share_of_kernel", gflops / kernel},
-                    {"share_of_gemm", gflops / gemm}};
+                    {"share_of_kernel", gflops / r.threads / kernel},
+                    {"share_of_gemm", gflops / r.threads / gemm}};
   if (o.json) {
     std::printf("%s\n", result.dump(2).c_str());
     return;
@@ -337,9 +320,11 @@ void run(const Options& o) {
               r.horizon, r.threads);
   std::printf("  evaluations/s      %10.1f   (median of %d batches)\n", evals_s, o.repeats);
   std::printf("  model steps/s      %10.3e\n", steps_s);
-  std::printf("  network GFLOP/s    %10.1f\n", gflops);
-  std::printf("  kernel alone       %10.1f GFLOP/s (best of 5)  share %.2f\n", kernel, gflops / kernel);
-  std::printf("  Eigen GEMM alone   %10.1f GFLOP/s (best of 5)  share %.2f\n", gemm, gflops / gemm);
+  std::printf("  network GFLOP/s    %10.1f   (%.1f per thread)\n", gflops, gflops / r.threads);
+  std::printf("  kernel alone       %10.1f GFLOP/s on one thread (best of 5)  share per thread %.2f\n", kernel,
+              gflops / r.threads / kernel);
+  std::printf("  Eigen GEMM alone   %10.1f GFLOP/s on one thread (best of 5)  share per thread %.2f\n", gemm,
+              gflops / r.threads / gemm);
 }
 
 const Registrar kRegistrar{"bench fitness", [](CLI::App& app) {
