@@ -15,6 +15,8 @@
 // `kernel` (the engine's own tile kernel with its activations: what the rollouts run)
 // and `gemm` (a plain Eigen float GEMM of each layer's shape). The shares (per thread)
 // say how much of those the rollouts keep.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -121,7 +123,8 @@ std::shared_ptr<const trainer::WorldModel> random_model(const Options& o, std::s
 // IB start states come from a data set: a small one of the paper's kind in a temp file.
 std::string ib_data(const Options& o) {
   if (!o.data.empty()) return o.data;
-  const std::string path = (std::filesystem::temp_directory_path() / "fuzzyrl_bench_fitness_ib.csv").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("fuzzyrl_bench_fitness_ib_" + std::to_string(::getpid()) + ".csv")).string();
   plants::DatasetConfig c;
   c.plant = "ib";
   c.trajectories = 2 * std::max(1, (2 * o.states + 70) / 71);
@@ -132,6 +135,7 @@ std::string ib_data(const Options& o) {
   std::ofstream out(path);
   if (!out) throw UserError("cannot write the IB start-state data set " + path);
   plants::generate_dataset(c, out);
+  if (!out) throw UserError("cannot write the IB start-state data set " + path);
   return path;
 }
 
@@ -236,6 +240,13 @@ void run(const Options& o) {
   setup.horizon = o.horizon;
   setup.seed = o.seed;
   if (o.plant == "ib") setup.data_path = ib_data(o);
+  // A generated start-state file is removed when the command ends, however it ends.
+  struct RemoveGenerated {
+    std::string path;
+    ~RemoveGenerated() {
+      if (!path.empty()) std::filesystem::remove(path);
+    }
+  } generated{o.plant == "ib" && o.data.empty() ? setup.data_path : std::string()};
   std::unique_ptr<trainer::FitnessEngine> engine;
   try {
     engine = trainer::make_model_fitness_engine(setup, model);

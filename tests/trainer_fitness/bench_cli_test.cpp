@@ -1,0 +1,67 @@
+// `fuzzyrl bench fitness --json` as a real process: which engine runs which model, the
+// figures it reports, and its refusals. (What the figures are is measured, not tested.)
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(FUZZYRL_CLI) + " bench fitness " + args + " 2>/dev/null";
+  Result r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(BenchFitnessCli, ReportsEveryFigureForEachEngine) {
+  const std::string small = " --policies 3 --states 7 --horizon 12 --repeats 2 --json";
+  const struct {
+    std::string args;
+    const char* engine;
+  } cases[] = {{"--plant cartpole", "column"},
+               {"--plant cartpole --layout separate --hidden 16,16 --threads 2", "column"},
+               {"--plant ib --layout window", "column"},
+               {"--plant ib --layout features", "block"}};
+  for (const auto& c : cases) {
+    const Result r = run(c.args + small);
+    ASSERT_EQ(r.exit_code, 0) << c.args;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["engine"], c.engine) << c.args;
+    EXPECT_EQ(j["policies"], 3);
+    EXPECT_EQ(j["states"], 7);
+    EXPECT_EQ(j["horizon"], 12);
+    EXPECT_EQ(j["batch_seconds"].size(), 2U);
+    // Random networks have no data support: every rollout runs the whole horizon.
+    EXPECT_NEAR(j["model_steps_per_s"].get<double>() / j["evaluations_per_s"].get<double>(), 7 * 12, 1e-6) << c.args;
+    for (const char* k : {"evaluations_per_s", "network_gflops", "kernel_gflops_best_of_5", "gemm_gflops_best_of_5",
+                          "share_of_kernel", "share_of_gemm"}) {
+      EXPECT_GT(j[k].get<double>(), 0.0) << c.args << " " << k;
+    }
+  }
+}
+
+TEST(BenchFitnessCli, RefusesBadOptionsWithUsageExit) {
+  EXPECT_EQ(run("--plant mountaincar --json").exit_code, 2);
+  EXPECT_EQ(run("--plant cartpole --layout window --json").exit_code, 2);
+  EXPECT_EQ(run("--plant ib --layout joint --json").exit_code, 2);
+  EXPECT_EQ(run("--plant cartpole --hidden 0,3 --json").exit_code, 2);
+  EXPECT_EQ(run("--plant cartpole --model /nonexistent/model.json --json").exit_code, 2);
+  EXPECT_NE(run("--plant cartpole --policies 0 --json").exit_code, 0);
+}
+
+}  // namespace
