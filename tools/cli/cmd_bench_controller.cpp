@@ -702,14 +702,7 @@ void run(const Options& o) {
 }
 
 const Registrar kRegistrar{"bench controller", [](CLI::App& app) {
-  // `bench` may be shared with other areas' benchmarks: reuse it if it exists.
-  CLI::App* bench = nullptr;
-  try {
-    bench = app.get_subcommand("bench");
-  } catch (const CLI::OptionNotFound&) {
-    bench = app.add_subcommand("bench", "Benchmarks (each prints one JSON object with --json)");
-    bench->require_subcommand(1);
-  }
+  CLI::App* bench = bench_group(app);
   auto* cmd = bench->add_subcommand("controller", "Real-time controller vs bare loop and raw DDS ping-pong, hot swap");
   auto o = std::make_shared<Options>();
   o->domain = dds::domain_from_env(90);

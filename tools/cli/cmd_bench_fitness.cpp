@@ -339,14 +339,7 @@ void run(const Options& o) {
 }
 
 const Registrar kRegistrar{"bench fitness", [](CLI::App& app) {
-  // `bench` is shared with the other areas' benchmarks: reuse it if it exists.
-  CLI::App* bench = nullptr;
-  try {
-    bench = app.get_subcommand("bench");
-  } catch (const CLI::OptionNotFound&) {
-    bench = app.add_subcommand("bench", "Benchmarks (each prints one JSON object with --json)");
-    bench->require_subcommand(1);
-  }
+  CLI::App* bench = bench_group(app);
   auto* cmd = bench->add_subcommand("fitness", "Fitness engine throughput and its share of this machine's network kernel");
   auto o = std::make_shared<Options>();
   cmd->add_option("--plant", o->plant, "cartpole or ib (default cartpole)");

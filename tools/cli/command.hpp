@@ -31,6 +31,9 @@ struct Registrar {
   Registrar(const char* name, CommandSetup setup);
 };
 
+// The `bench` group the benchmark commands share (created by the first to ask).
+CLI::App* bench_group(CLI::App& app);
+
 // The process exit code a command wants (0 by default).
 void set_exit_code(int code);
 int exit_code();

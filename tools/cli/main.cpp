@@ -25,6 +25,16 @@ int& exit_code_storage() {
 
 Registrar::Registrar(const char* name, CommandSetup setup) { registry().emplace_back(name, std::move(setup)); }
 void set_exit_code(int code) { exit_code_storage() = code; }
+
+CLI::App* bench_group(CLI::App& app) {
+  try {
+    return app.get_subcommand("bench");
+  } catch (const CLI::OptionNotFound&) {
+    CLI::App* bench = app.add_subcommand("bench", "Benchmarks (each prints one JSON object with --json)");
+    bench->require_subcommand(1);
+    return bench;
+  }
+}
 int exit_code() { return exit_code_storage(); }
 
 }  // namespace fuzzyrl::cli

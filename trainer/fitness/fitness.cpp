@@ -94,6 +94,13 @@ void check_floors(std::span<const policy::CompiledPolicy* const> policies, std::
   }
 }
 
+// Policy p was stopped below its floor: its result says so, none of its rollouts counts
+// as a success.
+void mark_pruned(std::size_t p, std::size_t n_states, std::span<FitnessResult> out, std::vector<unsigned char>& success) {
+  out[p] = FitnessResult{-std::numeric_limits<double>::infinity(), 0.0, true};
+  std::fill_n(success.begin() + static_cast<std::ptrdiff_t>(p * n_states), n_states, 0);
+}
+
 // Start states in the model's layout (and for the real IB the full states).
 struct Starts {
   std::vector<double> model;  // n x state_size
@@ -215,8 +222,7 @@ class ModelEngine final : public FitnessEngine {
     for (std::size_t p = 0; p < policies.size(); ++p) {
       const auto begin = task_pruned_.begin() + static_cast<std::ptrdiff_t>(p * blocks);
       if (std::find(begin, begin + static_cast<std::ptrdiff_t>(blocks), 1) == begin + static_cast<std::ptrdiff_t>(blocks)) continue;
-      out[p] = FitnessResult{-std::numeric_limits<double>::infinity(), 0.0, true};
-      std::fill_n(success_.begin() + static_cast<std::ptrdiff_t>(p * n_states), n_states, 0);
+      mark_pruned(p, n_states, out, success_);
       ++pruned_;
     }
     evaluations_ += policies.size();
@@ -315,7 +321,7 @@ class ModelEngine final : public FitnessEngine {
 };
 
 // ---------------------------------------------------------------------------
-// Column rollouts (models with a column step: the cart-pole)
+// Column rollouts (models with a column step: the cart-pole, the IB window layout)
 // ---------------------------------------------------------------------------
 // Every (policy, start state) rollout of one evaluate() is a column of one flat range,
 // policy-major (column c = policy c / n_states, state c % n_states). A task steps a
@@ -343,8 +349,9 @@ class ColumnEngine final : public FitnessEngine {
     if (ss_ != spec_.inputs.size() || as_ != spec_.actions.size() || shift_ > ss_) {
       throw std::invalid_argument("model state/action sizes do not match plant '" + spec_.name + "'");
     }
-    // A task's state columns stay within ~256 KiB (the cart-pole's 4 variables: 1,024
-    // columns; the IB window's 180: 182), and with floors hold a whole policy.
+    // A task's state columns stay within 32 KiB where they can (the cart-pole's 4
+    // variables: 1,024 columns) and span at least 64 columns (the IB window's 180
+    // variables: 64 columns, 90 KiB); with floors a task holds whole policies.
     task_columns_ = std::clamp<std::size_t>(kTaskBytes / (8 * ss_), 64, kTaskColumns);
     capacity_ = std::max(task_columns_, static_cast<std::size_t>(starts_.n));
     for (int w = 0; w < pool_.size(); ++w) workers_.push_back(make_worker());
@@ -394,8 +401,7 @@ class ColumnEngine final : public FitnessEngine {
     reduce(returns_, shaping_, success_, policies.size(), n_states, r_.failure_penalty, out);
     for (std::size_t p = 0; p < policies.size(); ++p) {
       if (policy_pruned_[p] == 0) continue;
-      out[p] = FitnessResult{-std::numeric_limits<double>::infinity(), 0.0, true};
-      std::fill_n(success_.begin() + static_cast<std::ptrdiff_t>(p * n_states), n_states, 0);
+      mark_pruned(p, n_states, out, success_);
       ++pruned_;
     }
     evaluations_ += policies.size();
