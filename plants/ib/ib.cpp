@@ -180,6 +180,13 @@ double IbModel::computed_rho_min(int phi_idx) {
   return (sg * std::sqrt(4.0 / 3.0)) * std::cos((1.0 / 3.0) * std::acos((-qh) * std::sqrt(27.0)));
 }
 
+const IbModel::PenaltyShape& IbModel::penalty_shape(int phi_idx) const {
+  return shapes_[static_cast<std::size_t>(phi_idx + kStrongest)];
+}
+double IbModel::penalty_an() { return kAn; }
+double IbModel::penalty_bn() { return kBn; }
+double IbModel::penalty_kn() { return kKn; }
+
 double IbModel::penalty(int phi_idx, double x) const {
   const PenaltyShape& s = shapes_[static_cast<std::size_t>(phi_idx + kStrongest)];
   // Radius transformation moving the NLGP minimum from rho_min to rho_opt.

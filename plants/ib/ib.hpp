@@ -85,11 +85,9 @@ class IbModel {
   // The goldstone penalty P_j(x) with j = phi_idx + 6 (IB_SPEC.md §7).
   double penalty(int phi_idx, double x) const;
 
-  // Exposed for tests: radius of the NLGP minimum computed from the formula with
-  // std::cbrt (the model itself uses the reference's tabulated values).
-  static double computed_rho_min(int phi_idx);
-
- private:
+  // The shape behind penalty(phi_idx, x), for vectorised copies of it (the IB world
+  // model's features): with t = x am / ao for |x| <= ao, else sign(x) (am + sc
+  // (|x| - ao)^ex), P = -an t^2 + bn t^4 + kn sn t.
   struct PenaltyShape {
     double sn;       // sin(psi)
     double rho_opt;  // desired optimum radius
@@ -98,7 +96,16 @@ class IbModel {
     double ex;       // exponent of the outer radius transformation
     double sc;       // scale of the outer radius transformation
   };
+  const PenaltyShape& penalty_shape(int phi_idx) const;
+  static double penalty_an();
+  static double penalty_bn();
+  static double penalty_kn();
 
+  // Exposed for tests: radius of the NLGP minimum computed from the formula with
+  // std::cbrt (the model itself uses the reference's tabulated values).
+  static double computed_rho_min(int phi_idx);
+
+ private:
   void update_setpoint(IbState& s, IbRandom& rng) const;
   static void new_setpoint_sequence(IbState& s, IbRandom& rng);
   static void apply_action(IbState& s, double delta_v, double delta_g, double delta_h);

@@ -36,7 +36,7 @@ TEST(BenchFitnessCli, ReportsEveryFigureForEachEngine) {
   } cases[] = {{"--plant cartpole", "column"},
                {"--plant cartpole --layout separate --hidden 16,16 --threads 2", "column"},
                {"--plant ib --layout window", "column"},
-               {"--plant ib --layout features", "block"}};
+               {"--plant ib --layout features", "column"}};
   for (const auto& c : cases) {
     const Result r = run(c.args + small);
     ASSERT_EQ(r.exit_code, 0) << c.args;

@@ -2,6 +2,7 @@
 // their stated bounds (trainer/model/simd.hpp), the tile network against the Eigen
 // forward pass, and the cart-pole column step: each rollout's values depend on that
 // rollout alone.
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -69,6 +70,34 @@ TEST(Simd, SinCosWithinTheirBoundOnMinusPiToPi) {
   };
   EXPECT_LE(max_error(-pi, pi, 1e-6F, sin_f, [](double x) { return std::sin(x); }), 2e-7);
   EXPECT_LE(max_error(-pi, pi, 1e-6F, cos_f, [](double x) { return std::cos(x); }), 2e-7);
+}
+
+// Largest relative error of f against reference over a logarithmic sweep.
+template <typename F, typename R>
+double max_relative_error(const std::vector<float>& xs, F f, R reference) {
+  double worst = 0;
+  float buf[kLanes];
+  float out[kLanes];
+  for (std::size_t i0 = 0; i0 + kLanes <= xs.size(); i0 += kLanes) {
+    for (int l = 0; l < kLanes; ++l) buf[l] = xs[i0 + static_cast<std::size_t>(l)];
+    simd::store(out, f(simd::load(buf)));
+    for (int l = 0; l < kLanes; ++l) {
+      const double ref = reference(static_cast<double>(buf[l]));
+      worst = std::max(worst, std::abs(static_cast<double>(out[l]) - ref) / std::max(std::abs(ref), 1e-30));
+    }
+  }
+  return worst;
+}
+
+TEST(Simd, ExpAndLogWithinTheirBounds) {
+  std::vector<float> xs;
+  for (float x = -87.0F; x < 88.0F; x += 1e-4F) xs.push_back(x);
+  EXPECT_LE(max_relative_error(xs, [](simd::vf x) { return simd::exp_f(x); }, [](double x) { return std::exp(x); }), 5e-7);
+  std::vector<float> pos;
+  for (float x = 1e-30F; x < 1e30F; x *= 1.0001F) pos.push_back(x);
+  auto log_f = [](simd::vf x) { return simd::log_f(x); };
+  EXPECT_LE(max_relative_error(pos, log_f, [](double x) { return std::log(x); }), 5e-7);
+  EXPECT_LE(max_error(0.5F, 2.0F, 1e-6F, log_f, [](double x) { return std::log(x); }), 1e-7);
 }
 
 Network random_network(int inputs, std::vector<int> hidden, int outputs, OutputKind kind) {
@@ -231,6 +260,73 @@ TEST(IbColumnStep, EachRolloutAloneAndTheSetpointMerge) {
     EXPECT_NEAR(nx[5], std::max(0.0, static_cast<double>(of(0, 0))), 2e-3 * std::abs(of(0, 0)) + 1e-3) << i;
     EXPECT_EQ(nx[3], s[3]);
   }
+}
+
+// The IB features layout's column step (each observation's coc kept, the goldstone
+// penalties in float) against the exact features (ib_features, what training uses)
+// through the Eigen forward pass: c and f agree to float rounding, and each rollout
+// depends on itself alone.
+TEST(IbColumnStep, FeaturesAgreeWithTheExactFeatures) {
+  const int lags = 10;
+  const int inputs = ib_network_inputs(IbInputs::kFeatures, lags);
+  Network c = random_network(inputs, {64, 64}, 1, OutputKind::kLinear);
+  Network f = random_network(inputs, {64, 64}, 1, OutputKind::kLinear);
+  c.out_mean(0) = 20.0F;
+  c.out_scale(0) = 10.0F;
+  f.out_mean(0) = 0.5F;
+  f.out_scale(0) = 0.2F;
+  const auto model = make_ib_model(c, f, IbInputs::kFeatures, lags);
+  ASSERT_TRUE(model->has_column_step());
+  const int n = 40;
+  std::vector<double> states(180 * static_cast<std::size_t>(n)), actions(3 * static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    for (int lag = 0; lag < 30; ++lag) {
+      double* o = &states[180 * static_cast<std::size_t>(i) + 6 * static_cast<std::size_t>(lag)];
+      o[0] = 10 + 2.0 * i + 0.7 * lag;  // v
+      o[1] = 90 - 1.5 * i + 0.4 * lag;  // g
+      o[2] = 5.0 * ((i + lag) % 20);    // h: he spans the penalties' inner and outer parts
+      o[3] = 20 + i;                    // p
+      o[4] = 180 + 3.0 * lag + i;       // c
+      o[5] = 60 + lag - 0.5 * i;        // f
+    }
+    for (int k = 0; k < 3; ++k) actions[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(k)] = std::sin(0.3 * i + k);
+  }
+  auto ws = model->make_workspace(n);
+  std::vector<double> next(states.size()), rewards(static_cast<std::size_t>(n));
+  model->step(*ws, n, states.data(), actions.data(), next.data(), rewards.data());
+  auto one = model->make_workspace(1);
+  const FusedNetwork fc(c);
+  const FusedNetwork ff(f);
+  MlpWorkspace mws(64, 1);
+  int unclamped = 0;
+  for (int i = 0; i < n; ++i) {
+    const double* s = &states[180 * static_cast<std::size_t>(i)];
+    const double* a = &actions[3 * static_cast<std::size_t>(i)];
+    std::vector<double> nx(180);
+    double r = 0;
+    model->step(*one, 1, s, a, nx.data(), &r);
+    for (int v = 0; v < 180; ++v) EXPECT_EQ(nx[static_cast<std::size_t>(v)], next[180 * static_cast<std::size_t>(i) + static_cast<std::size_t>(v)]) << i;
+    MatrixF in(inputs, 1);
+    ib_features(IbInputs::kFeatures, lags, s, a, in.data());
+    MatrixF oc(1, 1), of(1, 1);
+    fc.forward(in, mws, oc);
+    ff.forward(in, mws, of);
+    const double oc_next = ib_operational_cost(s, -1);
+    const double vn = nx[0], gn = nx[1];
+    const double fb = ib_basic_fatigue(vn, gn);
+    const double want_c = oc_next + std::clamp(static_cast<double>(oc(0, 0)), 0.0, 25.0 * (1.0 + 1.2303));
+    const double want_f = std::clamp((fb + 1.0) * static_cast<double>(of(0, 0)), fb / 3.0, fb);
+    // The residual above oc (the network's part) to float rounding of the inputs.
+    EXPECT_NEAR(nx[4] - oc_next, want_c - oc_next, 1e-3) << i;
+    EXPECT_NEAR(nx[5], want_f, 1e-5 * std::abs(want_f) + 1e-9) << i;
+    EXPECT_GE(nx[4], oc_next) << i;
+    EXPECT_EQ(r, -nx[4] - 3.0 * nx[5]) << i;
+    const double residual = static_cast<double>(oc(0, 0));
+    const double ratio = static_cast<double>(of(0, 0));
+    if (residual > 0.0 && residual < 55.0 && (fb + 1.0) * ratio > fb / 3.0 && (fb + 1.0) * ratio < fb) ++unclamped;
+  }
+  // The networks' outputs, not only the bands, were compared.
+  EXPECT_GT(unclamped, n / 4);
 }
 
 }  // namespace

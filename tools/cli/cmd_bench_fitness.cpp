@@ -306,7 +306,7 @@ void run(const Options& o) {
                     {"plant", o.plant},
                     {"model", o.model.empty() ? json("random") : json(o.model)},
                     {"layout", layout},
-                    {"engine", model->has_column_step() ? "column" : "block"},
+                    {"engine", "column"},
                     {"policies", o.policies},
                     {"states", r.n_states},
                     {"horizon", r.horizon},
@@ -327,7 +327,7 @@ void run(const Options& o) {
     return;
   }
   std::printf("fitness engine (%s engine), %s, %s model, %d policies x %d states x %d steps, %d thread(s)\n",
-              model->has_column_step() ? "column" : "block", o.plant.c_str(), layout.c_str(), o.policies, r.n_states,
+              "column", o.plant.c_str(), layout.c_str(), o.policies, r.n_states,
               r.horizon, r.threads);
   std::printf("  evaluations/s      %10.1f   (median of %d batches)\n", evals_s, o.repeats);
   std::printf("  model steps/s      %10.3e\n", steps_s);

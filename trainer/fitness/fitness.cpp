@@ -19,7 +19,6 @@ namespace {
 constexpr int kIbHistory = 30;
 constexpr int kIbObs = 6;
 constexpr int kIbWindow = kIbHistory * kIbObs;
-constexpr int kMaxBlock = 64;  // start states per task, at most
 
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ULL;
@@ -146,182 +145,7 @@ Starts make_starts(const FitnessSetup& setup, const ResolvedSetup& r, bool need_
 }
 
 // ---------------------------------------------------------------------------
-// Model rollouts
-// ---------------------------------------------------------------------------
-class ModelEngine final : public FitnessEngine {
- public:
-  ModelEngine(const FitnessSetup& setup, std::shared_ptr<const WorldModel> model)
-      : spec_(spec_of(setup.plant)), model_(std::move(model)), r_(resolve(setup)), pool_(r_.threads) {
-    starts_ = make_starts(setup, r_, false, nullptr);
-    ss_ = model_->state_size();
-    as_ = model_->action_size();
-    if (ss_ != spec_.inputs.size() || as_ != spec_.actions.size()) {
-      throw std::invalid_argument("model state/action sizes do not match plant '" + spec_.name + "'");
-    }
-    for (int w = 0; w < pool_.size(); ++w) workers_.push_back(make_worker());
-  }
-
-  const policy::PlantSpec& spec() const override { return spec_; }
-  std::uint64_t evaluations() const override { return evaluations_.load(); }
-  std::span<const double> rollout_returns() const override { return returns_; }
-  std::span<const unsigned char> rollout_success() const override { return success_; }
-
-  using FitnessEngine::evaluate;
-  std::uint64_t pruned_evaluations() const override { return pruned_.load(); }
-  std::uint64_t model_steps() const override { return steps_.load(); }
-
-  void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out,
-                std::span<const double> floors) override {
-    check_batch(spec_, policies, out);
-    check_floors(policies, floors);
-    const std::size_t n_states = static_cast<std::size_t>(starts_.n);
-    const std::size_t blocks = (n_states + static_cast<std::size_t>(r_.block) - 1) / static_cast<std::size_t>(r_.block);
-    returns_.assign(policies.size() * n_states, 0.0);
-    shaping_.assign(r_.goal_shaping > 0 ? policies.size() * n_states : 0, 0.0);
-    success_.assign(policies.size() * n_states, 0);
-    task_pruned_.assign(policies.size() * blocks, 0);
-    // Scratch for the largest policy, grown here (outside the rollout loop).
-    std::size_t scratch = 0;
-    for (const policy::CompiledPolicy* p : policies) scratch = std::max(scratch, p->batch_scratch_size(static_cast<std::size_t>(r_.block)));
-    for (Worker& w : workers_) {
-      if (w.scratch.size() < scratch) w.scratch.resize(scratch);
-    }
-    const bool prune = spec_.name == "cartpole" &&
-                       std::any_of(floors.begin(), floors.end(), [](double f) { return std::isfinite(f); });
-    // With floors, one task runs all of a policy's blocks in turn, so that each block
-    // answers to what is left of the floor once the blocks before it are summed (the
-    // blocks still to come can add at most 0). Without, every block is a task.
-    const std::size_t blocks_per_task = prune ? blocks : 1;
-    pool_.run(policies.size() * blocks / blocks_per_task, [&](std::size_t task, int worker) {
-      const std::size_t p = prune ? task : task / blocks;
-      const std::size_t b_first = prune ? 0 : task % blocks;
-      // In sums of returns: F <= floor exactly when the summed returns are <= floor x n_states.
-      const double floor_sum = prune ? floors[p] * static_cast<double>(n_states) : -std::numeric_limits<double>::infinity();
-      // Rounding between the closed-form rest and the step-by-step sums is ~1e-13 of a
-      // return; the margin keeps "certain" certain.
-      const double margin = 1e-9 * (1.0 + std::abs(floor_sum));
-      double summed = 0.0;  // what this policy's finished blocks add to the sum
-      for (std::size_t b = b_first; b < b_first + blocks_per_task; ++b) {
-        const std::size_t first = b * static_cast<std::size_t>(r_.block);
-        const std::size_t n = std::min(static_cast<std::size_t>(r_.block), n_states - first);
-        double* ret = &returns_[p * n_states + first];
-        double* shaping = shaping_.empty() ? nullptr : &shaping_[p * n_states + first];
-        unsigned char* success = &success_[p * n_states + first];
-        const double stop_below = std::isfinite(floor_sum) ? floor_sum - summed - margin
-                                                           : -std::numeric_limits<double>::infinity();
-        const bool stopped = rollout(*policies[p], first, n, stop_below, workers_[static_cast<std::size_t>(worker)], ret,
-                                     shaping, success);
-        task_pruned_[p * blocks + b] = stopped ? 1 : 0;
-        if (stopped) break;  // the policy is out: its later blocks need not run
-        for (std::size_t i = 0; i < n; ++i) {
-          summed += ret[i] - (shaping != nullptr ? shaping[i] : 0.0) - (success[i] != 0 ? 0.0 : r_.failure_penalty);
-        }
-      }
-    });
-    reduce(returns_, shaping_, success_, policies.size(), n_states, r_.failure_penalty, out);
-    for (std::size_t p = 0; p < policies.size(); ++p) {
-      const auto begin = task_pruned_.begin() + static_cast<std::ptrdiff_t>(p * blocks);
-      if (std::find(begin, begin + static_cast<std::ptrdiff_t>(blocks), 1) == begin + static_cast<std::ptrdiff_t>(blocks)) continue;
-      mark_pruned(p, n_states, out, success_);
-      ++pruned_;
-    }
-    evaluations_ += policies.size();
-  }
-
- private:
-  struct Worker {
-    std::unique_ptr<ModelWorkspace> ws;
-    std::vector<double> cur, next, actions, rewards, scratch;
-  };
-
-  Worker make_worker() const {
-    Worker w;
-    w.ws = model_->make_workspace(r_.block);
-    const auto b = static_cast<std::size_t>(r_.block);
-    w.cur.resize(b * ss_);
-    w.next.resize(b * ss_);
-    w.actions.resize(b * as_);
-    w.rewards.resize(b);
-    return w;
-  }
-
-  // The most these n rollouts can still sum to after a step that left the discount
-  // at `discount` with `steps_left` steps to go: what they have so far, and for every
-  // rollout absorbed at the data's edge its known rest (reward -1 and the full
-  // shaping weight at every step, the failure penalty unless frozen in the goal).
-  // The others may still earn 0 per step and end in the goal.
-  double ceiling(std::size_t n, const double* states, const double* ret, const double* shaping, double discount,
-                 int steps_left) const {
-    const double rest = r_.gamma == 1.0 ? discount * steps_left
-                                        : discount * (1.0 - std::pow(r_.gamma, steps_left)) / (1.0 - r_.gamma);
-    double sum = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      sum += ret[i];
-      if (shaping != nullptr) sum -= shaping[i];
-      const double* s = states + i * ss_;
-      if (!model_->absorbed(s)) continue;
-      sum -= rest * (1.0 + r_.goal_shaping);
-      if (!model_->in_goal(s)) sum -= r_.failure_penalty;
-    }
-    return sum;
-  }
-
-  // T steps of n start states under one policy (shaping: null when off). No allocation.
-  // Returns true if it stopped early, once the block can no longer sum to stop_below
-  // or more (-inf: never stops).
-  bool rollout(const policy::CompiledPolicy& pol, std::size_t first, std::size_t n, double stop_below, Worker& w,
-               double* ret, double* shaping, unsigned char* success) const {
-    std::copy_n(starts_.model.begin() + static_cast<std::ptrdiff_t>(first * ss_), n * ss_, w.cur.begin());
-    std::fill(ret, ret + n, 0.0);
-    if (shaping != nullptr) std::fill(shaping, shaping + n, 0.0);
-    double discount = 1.0;
-    double* cur = w.cur.data();
-    double* next = w.next.data();
-    for (int t = 0; t < r_.horizon; ++t) {
-      pol.evaluate_batch(cur, n, ss_, w.actions.data(), w.scratch);
-      model_->step(*w.ws, static_cast<int>(n), cur, w.actions.data(), next, w.rewards.data());
-      steps_ += n;
-      for (std::size_t i = 0; i < n; ++i) ret[i] += discount * w.rewards[i];
-      if (shaping != nullptr) {
-        // Cart-pole model state: theta, theta_dot, rho, rho_dot. A rollout absorbed at
-        // the data's edge pays the full cost: where it stopped is no achievement (a
-        // policy could otherwise leave the data fast near the top and rest there).
-        for (std::size_t i = 0; i < n; ++i) {
-          if (w.rewards[i] >= 0) continue;
-          const double* o = next + i * ss_;
-          shaping[i] += discount * r_.goal_shaping * (model_->absorbed(o) ? 1.0 : tip_cost(o[0], o[2]));
-        }
-      }
-      discount *= r_.gamma;
-      std::swap(cur, next);
-      const int steps_left = r_.horizon - 1 - t;
-      if (steps_left > 0 && std::isfinite(stop_below) && ceiling(n, cur, ret, shaping, discount, steps_left) < stop_below) {
-        return true;
-      }
-    }
-    for (std::size_t i = 0; i < n; ++i) success[i] = model_->in_goal(cur + i * ss_) ? 1 : 0;
-    return false;
-  }
-
-  const policy::PlantSpec& spec_;
-  std::shared_ptr<const WorldModel> model_;
-  ResolvedSetup r_;
-  ThreadPool pool_;
-  Starts starts_;
-  std::size_t ss_ = 0;
-  std::size_t as_ = 0;
-  std::vector<Worker> workers_;
-  std::vector<double> returns_;
-  std::vector<double> shaping_;  // goal shaping costs, empty when off
-  std::vector<unsigned char> success_;
-  std::vector<unsigned char> task_pruned_;  // per task of the last evaluate()
-  std::atomic<std::uint64_t> evaluations_{0};
-  std::atomic<std::uint64_t> pruned_{0};
-  mutable std::atomic<std::uint64_t> steps_{0};
-};
-
-// ---------------------------------------------------------------------------
-// Column rollouts (models with a column step: the cart-pole, the IB window layout)
+// Model rollouts, in columns (every model has a column step: the cart-pole, the IB)
 // ---------------------------------------------------------------------------
 // Every (policy, start state) rollout of one evaluate() is a column of one flat range,
 // policy-major (column c = policy c / n_states, state c % n_states). A task steps a
@@ -345,14 +169,16 @@ class ColumnEngine final : public FitnessEngine {
     starts_ = make_starts(setup, r_, false, nullptr);
     ss_ = model_->state_size();
     as_ = model_->action_size();
+    cs_ = model_->column_state_size();
     shift_ = model_->column_shift();
-    if (ss_ != spec_.inputs.size() || as_ != spec_.actions.size() || shift_ > ss_) {
+    if (ss_ != spec_.inputs.size() || as_ != spec_.actions.size() || shift_ > cs_ || cs_ < ss_) {
       throw std::invalid_argument("model state/action sizes do not match plant '" + spec_.name + "'");
     }
     // A task's state columns stay within 32 KiB where they can (the cart-pole's 4
     // variables: 1,024 columns) and span at least 64 columns (the IB window's 180
     // variables: 64 columns, 90 KiB); with floors a task holds whole policies.
-    task_columns_ = std::clamp<std::size_t>(kTaskBytes / (8 * ss_), 64, kTaskColumns);
+    for (std::size_t v = 0; v < ss_; ++v) col_of_.push_back(model_->column_of(v));
+    task_columns_ = std::clamp<std::size_t>(kTaskBytes / (8 * cs_), 64, kTaskColumns);
     capacity_ = std::max(task_columns_, static_cast<std::size_t>(starts_.n));
     for (int w = 0; w < pool_.size(); ++w) workers_.push_back(make_worker());
   }
@@ -416,8 +242,8 @@ class ColumnEngine final : public FitnessEngine {
   };
   struct Worker {
     std::unique_ptr<ModelWorkspace> ws;
-    std::vector<double> store;     // ss_ x capacity: one block of columns per state variable
-    std::vector<double*> var;      // state variable v's block (rotated by window models)
+    std::vector<double> store;     // cs_ x capacity: one block per column variable
+    std::vector<double*> var;      // column variable k's block (rotated by window models)
     std::vector<double*> var_at;   // the same offset to a segment, for the policy
     std::vector<double> act_store;  // as_ x capacity
     std::vector<double*> act;       // action j's block, and offset to a segment
@@ -432,8 +258,8 @@ class ColumnEngine final : public FitnessEngine {
   Worker make_worker() const {
     Worker w;
     w.ws = model_->make_workspace(static_cast<int>(capacity_));
-    w.store.resize(ss_ * capacity_);
-    for (std::size_t v = 0; v < ss_; ++v) w.var.push_back(w.store.data() + v * capacity_);
+    w.store.resize(cs_ * capacity_);
+    for (std::size_t k = 0; k < cs_; ++k) w.var.push_back(w.store.data() + k * capacity_);
     w.var_at.resize(ss_);
     w.act_store.resize(as_ * capacity_);
     for (std::size_t j = 0; j < as_; ++j) w.act.push_back(w.act_store.data() + j * capacity_);
@@ -449,7 +275,7 @@ class ColumnEngine final : public FitnessEngine {
   }
 
   bool in_goal(Worker& w, std::size_t i) const {
-    for (std::size_t v = 0; v < ss_; ++v) w.row[v] = w.var[v][i];
+    for (std::size_t v = 0; v < ss_; ++v) w.row[v] = w.var[col_of_[v]][i];
     return model_->in_goal(w.row.data());
   }
 
@@ -474,7 +300,7 @@ class ColumnEngine final : public FitnessEngine {
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t c = c0 + i;
       const std::size_t s = c % n_states;
-      for (std::size_t v = 0; v < ss_; ++v) w.var[v][i] = starts_.model[s * ss_ + v];
+      for (std::size_t v = 0; v < ss_; ++v) w.var[col_of_[v]][i] = starts_.model[s * ss_ + v];
       w.column[i] = c;
       w.ret[i] = 0.0;
       w.shaping[i] = 0.0;
@@ -484,12 +310,13 @@ class ColumnEngine final : public FitnessEngine {
         w.finished.push_back(0.0);
       }
     }
+    model_->init_columns(static_cast<int>(n), w.var.data());
     double discount = 1.0;
     std::uint64_t steps = 0;
     for (int t = 0; t < r_.horizon && n > 0; ++t) {
       steps += n;
       for (const Segment& seg : w.segments) {
-        for (std::size_t v = 0; v < ss_; ++v) w.var_at[v] = w.var[v] + seg.begin;
+        for (std::size_t v = 0; v < ss_; ++v) w.var_at[v] = w.var[col_of_[v]] + seg.begin;
         for (std::size_t j = 0; j < as_; ++j) w.act_at[j] = w.act[j] + seg.begin;
         policies[seg.policy]->evaluate_columns(w.var_at.data(), seg.end - seg.begin, w.act_at.data(), w.scratch);
       }
@@ -503,7 +330,7 @@ class ColumnEngine final : public FitnessEngine {
         // rest there).
         for (std::size_t i = 0; i < n; ++i) {
           if (w.rewards[i] >= 0) continue;
-          const double cost = w.absorbed[i] != 0 ? 1.0 : tip_cost(w.var[0][i], w.var[2][i]);
+          const double cost = w.absorbed[i] != 0 ? 1.0 : tip_cost(w.var[col_of_[0]][i], w.var[col_of_[2]][i]);
           w.shaping[i] += discount * r_.goal_shaping * cost;
         }
       }
@@ -564,7 +391,7 @@ class ColumnEngine final : public FitnessEngine {
       for (std::size_t i = seg.begin; i < seg.end; ++i) {
         if (w.done[i] != 0) continue;
         if (out != i) {
-          for (std::size_t v = 0; v < ss_; ++v) w.var[v][out] = w.var[v][i];
+          for (std::size_t k = 0; k < cs_; ++k) w.var[k][out] = w.var[k][i];
           w.ret[out] = w.ret[i];
           w.shaping[out] = w.shaping[i];
           w.column[out] = w.column[i];
@@ -588,7 +415,9 @@ class ColumnEngine final : public FitnessEngine {
   Starts starts_;
   std::size_t ss_ = 0;
   std::size_t as_ = 0;
-  std::size_t shift_ = 0;  // WorldModel::column_shift()
+  std::size_t cs_ = 0;                // WorldModel::column_state_size()
+  std::vector<std::size_t> col_of_;  // state variable -> column variable
+  std::size_t shift_ = 0;             // WorldModel::column_shift()
   std::size_t task_columns_ = 0;
   std::size_t capacity_ = 0;
   std::vector<Worker> workers_;
@@ -728,9 +557,6 @@ ResolvedSetup resolve(const FitnessSetup& setup) {
   if (!cart && setup.goal_shaping != 0) throw std::invalid_argument("goal_shaping: only the cart-pole has a pole to raise");
   r.goal_shaping = setup.goal_shaping;
   r.threads = setup.threads > 0 ? setup.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-  // Equal blocks of at most kMaxBlock states: depends on n_states only.
-  const int blocks = (r.n_states + kMaxBlock - 1) / kMaxBlock;
-  r.block = (r.n_states + blocks - 1) / blocks;
   return r;
 }
 
@@ -747,8 +573,10 @@ std::unique_ptr<FitnessEngine> make_model_fitness_engine(const FitnessSetup& set
   if (model->plant() != setup.plant) {
     throw std::invalid_argument("model is for plant '" + model->plant() + "', setup for '" + setup.plant + "'");
   }
-  if (model->has_column_step()) return std::make_unique<ColumnEngine>(setup, std::move(model));
-  return std::make_unique<ModelEngine>(setup, std::move(model));
+  if (!model->has_column_step()) {
+    throw std::invalid_argument("the " + model->plant() + " model has no column step (WorldModel::step_columns)");
+  }
+  return std::make_unique<ColumnEngine>(setup, std::move(model));
 }
 
 std::vector<double> cartpole_start_states(int n, std::uint64_t seed, bool test) {

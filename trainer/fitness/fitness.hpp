@@ -16,19 +16,16 @@
 // Cart-pole success: in the goal region (|theta| < 0.5, |rho| < 0.5) at the end of
 // the horizon; the IB has no success criterion (success_rate 0).
 //
-// Batching and threads. Models with a column step (the cart-pole, WorldModel::
-// step_columns) run every (policy, start state) rollout of one evaluate() as a column
-// of one flat range: a task steps up to 1,024 columns (with floors: whole policies)
-// through the horizon, each step the policies' evaluate_columns and one model step over
-// all of the task's columns in register tiles; absorbed and pruned rollouts leave the
-// range (their rest is known) and the rest is compacted. Other models (the IB) run
-// tasks of one policy and a fixed block of start states (the block size depends only
-// on n_states; with floors, a task runs all of one policy's blocks in turn), each
-// block stepped together: the policy's evaluate_batch and the networks' matrix
-// products on column batches. Workspaces are allocated when the engine is built (the
+// Batching and threads. The model engine runs every (policy, start state) rollout of
+// one evaluate() as a column of one flat range (WorldModel::step_columns): a task steps
+// up to 1,024 columns (with floors: whole policies) through the horizon, each step the
+// policies' evaluate_columns and one model step over all of the task's columns in
+// register tiles; absorbed and pruned rollouts leave the range (their rest is known)
+// and the rest is compacted. Workspaces are allocated when the engine is built (the
 // rollout loop does not allocate). Tasks run on a thread pool of `threads` threads. A
 // policy's F depends only on the policy and the setup, bit for bit, not on the thread
-// count or the other policies in the batch.
+// count or the other policies in the batch. The real-plant engine runs one task per
+// (policy, start state).
 //
 // Thread contract: an engine is used by one thread at a time (evaluate() uses the
 // engine's own pool internally). Construction loads files and throws
@@ -98,11 +95,8 @@ class FitnessEngine {
   // Certain because every reward of the cart-pole model is <= 0 (the returns only
   // fall as a rollout goes on; failure_penalty and goal_shaping only subtract), and a
   // rollout absorbed at the data's edge costs a known amount from there to the end.
-  // Only the cart-pole model engine prunes; the IB model (whose learned costs could
-  // come out negative) and the real engines score every policy in full. With several
-  // blocks of start states per policy (more than 64 states), one task runs a policy's
-  // blocks in turn and each answers to the floor less what the blocks before it
-  // summed to (the blocks after it can only lower F).
+  // Only the cart-pole model engine prunes; the IB model and the real engines score
+  // every policy in full.
   virtual void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out,
                         std::span<const double> floors) = 0;
   void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) {
@@ -118,8 +112,7 @@ class FitnessEngine {
   // The rollouts of the last evaluate(), policy-major (policy i, start state s at
   // i * n_states + s): the paper's discounted return (failure_penalty and goal_shaping
   // not counted) and whether the rollout ended in the goal (cart-pole; 0 on the IB).
-  // A pruned policy's rollouts hold where they stopped (a partial return, success 0;
-  // with the block engine the blocks after the one that stopped hold 0).
+  // A pruned policy's rollouts hold where they stopped (a partial return, success 0).
   virtual std::span<const double> rollout_returns() const = 0;
   virtual std::span<const unsigned char> rollout_success() const = 0;
 };
@@ -132,7 +125,6 @@ struct ResolvedSetup {
   double gamma = 0;
   int n_states = 0;
   int threads = 0;
-  int block = 0;  // start states per task
   double failure_penalty = 0;
   double goal_shaping = 0;
 };

@@ -10,6 +10,7 @@
 
 #include "plants/ib/ib.hpp"
 #include "plants/ib/ib_steering.hpp"
+#include "trainer/model/simd.hpp"
 #include "trainer/model/tile_mlp.hpp"
 
 namespace fuzzyrl::trainer {
@@ -117,13 +118,15 @@ void window_inputs(const double* window, const double* action, float* in) {
 }
 
 constexpr int kTile = TileNetwork::kTile;
+// Features layout: column values per lag (v, g, h, p, c, f and that observation's coc).
+constexpr int kFeatureStride = kIbObsCount + 1;
 
 class IbWorkspace final : public ModelWorkspace {
  public:
-  IbWorkspace(int capacity, int inputs, int merged_inputs, std::size_t scratch_floats)
+  IbWorkspace(int capacity, int inputs, int merged_inputs, std::size_t scratch_floats, std::size_t column_values)
       : capacity_(capacity),
-        columns(static_cast<std::size_t>(kIbWindowSize + 3) * static_cast<std::size_t>(capacity)),
-        var(kIbWindowSize),
+        columns((column_values + 3) * static_cast<std::size_t>(capacity)),
+        var(column_values),
         act(3),
         absorbed(static_cast<std::size_t>(capacity)),
         column(static_cast<std::size_t>(inputs)),
@@ -187,6 +190,15 @@ class IbWorldModel final : public WorldModel {
     tile_c_ = TileNetwork(fused_c);
     tile_f_ = TileNetwork(fused_f);
     scratch_ = std::max(tile_c_.scratch_floats(), tile_f_.scratch_floats());
+    for (int j = 0; j < 13; ++j) {
+      const plants::IbModel::PenaltyShape& g = goldstone().penalty_shape(j - 6);
+      penalty_[static_cast<std::size_t>(j)] = PenaltyF{static_cast<float>(g.ao), static_cast<float>(g.am),
+                                                       static_cast<float>(g.ex), static_cast<float>(g.sc),
+                                                       static_cast<float>(g.am / g.ao),
+                                                       static_cast<float>(-plants::IbModel::penalty_an()),
+                                                       static_cast<float>(plants::IbModel::penalty_bn()),
+                                                       static_cast<float>(plants::IbModel::penalty_kn() * g.sn)};
+    }
     if (inputs_ == IbInputs::kWindow) {
       const std::vector<Layer> mc = merge_setpoint(fused_c.layers(), kept_);
       const std::vector<Layer> mf = merge_setpoint(fused_f.layers(), kept_);
@@ -204,31 +216,49 @@ class IbWorldModel final : public WorldModel {
 
   std::unique_ptr<ModelWorkspace> make_workspace(int capacity) const override {
     return std::make_unique<IbWorkspace>(capacity, ib_network_inputs(inputs_, lags_), static_cast<int>(kept_.size()),
-                                         scratch_);
+                                         scratch_, column_state_size());
   }
 
-  // The window layout steps in columns (step() transposes into them); the features
-  // layout tile by tile from rows.
-  bool has_column_step() const override { return inputs_ == IbInputs::kWindow; }
-  std::size_t column_shift() const override { return kIbObsCount; }
+  // Both layouts step in columns (step() transposes into them). The features layout
+  // keeps a seventh value per lag, that observation's coc = exp((2p + 2.5g + 4v) / 100),
+  // computed once when the observation enters the window instead of at every step for
+  // every lag the features read.
+  bool has_column_step() const override { return true; }
+  std::size_t column_shift() const override { return static_cast<std::size_t>(per_lag()); }
+  std::size_t column_state_size() const override { return static_cast<std::size_t>(per_lag() * kIbHistoryLen); }
+  std::size_t column_of(std::size_t v) const override {
+    return static_cast<std::size_t>(per_lag()) * (v / kIbObsCount) + v % kIbObsCount;
+  }
+  void init_columns(int n, double* const* vars) const override {
+    if (inputs_ == IbInputs::kWindow) return;
+    for (int lag = 0; lag < kIbHistoryLen; ++lag) {
+      double* const* o = vars + kFeatureStride * lag;
+      for (int i = 0; i < n; ++i) o[6][i] = coc_of_values(o[0][i], o[1][i], o[3][i]);
+    }
+  }
 
   void step(ModelWorkspace& base, int n, const double* states, const double* actions, double* next,
             double* rewards) const override {
+    step_rows_through_columns(static_cast<IbWorkspace&>(base), n, states, actions, next, rewards);
+  }
+
+  void step_columns(ModelWorkspace& base, int n, double* const* vars, const double* const* actions, double* rewards,
+                    unsigned char* absorbed) const override {
     auto& ws = static_cast<IbWorkspace&>(base);
     if (inputs_ == IbInputs::kWindow) {
-      step_rows_through_columns(ws, n, states, actions, next, rewards);
+      step_window_columns(ws, n, vars, actions, rewards);
     } else {
-      step_features(ws, n, states, actions, next, rewards);
+      step_feature_columns(ws, n, vars, actions, rewards);
     }
+    std::fill(absorbed, absorbed + n, 0);
   }
 
   // Window layout, tile by tile (kTile rollouts, a partial last tile padded with zeros):
   // the inputs row by row from the columns (the setpoint once when every lag holds the
   // same), both networks on the tile, the exact parts of the step, and the new
   // observation over the oldest lag (column_shift()).
-  void step_columns(ModelWorkspace& base, int n, double* const* vars, const double* const* actions, double* rewards,
-                    unsigned char* absorbed) const override {
-    auto& ws = static_cast<IbWorkspace&>(base);
+  void step_window_columns(IbWorkspace& ws, int n, double* const* vars, const double* const* actions,
+                           double* rewards) const {
     const auto n_in = static_cast<std::size_t>(ib_network_inputs(inputs_, lags_));
     constexpr int kOldest = kIbWindowSize - kIbObsCount;
     for (int i0 = 0; i0 < n; i0 += kTile) {
@@ -284,69 +314,129 @@ class IbWorldModel final : public WorldModel {
         vars[kOldest + 4][i] = c;
         vars[kOldest + 5][i] = f;
         rewards[i] = -c - 3.0 * f;
-        absorbed[i] = 0;
       }
     }
   }
 
-  // step() of the window layout: the rows transposed into the workspace's columns, the
-  // column step, and the shifted window back into rows.
-  void step_rows_through_columns(IbWorkspace& ws, int n, const double* states, const double* actions, double* next,
-                                 double* rewards) const {
-    const auto cap = static_cast<std::size_t>(ws.capacity());
-    for (std::size_t v = 0; v < static_cast<std::size_t>(kIbWindowSize); ++v) ws.var[v] = ws.columns.data() + v * cap;
-    for (std::size_t k = 0; k < 3; ++k) ws.act[k] = ws.columns.data() + (kIbWindowSize + k) * cap;
-    for (int i = 0; i < n; ++i) {
-      for (int v = 0; v < kIbWindowSize; ++v) ws.var[static_cast<std::size_t>(v)][i] = states[kIbWindowSize * i + v];
-      for (int k = 0; k < 3; ++k) ws.act[static_cast<std::size_t>(k)][i] = actions[3 * i + k];
-    }
-    const double* act[3] = {ws.act[0], ws.act[1], ws.act[2]};
-    step_columns(ws, n, ws.var.data(), act, rewards, ws.absorbed.data());
-    for (int i = 0; i < n; ++i) {
-      double* o = next + kIbWindowSize * i;
-      for (int k = 0; k < kIbObsCount; ++k) o[k] = ws.var[static_cast<std::size_t>(kIbWindowSize - kIbObsCount + k)][i];
-      std::copy(states + kIbWindowSize * i, states + kIbWindowSize * i + (kIbWindowSize - kIbObsCount), o + kIbObsCount);
-    }
-  }
-
-  // Features layout, tile by tile: each state's features into the tile's rows, both
-  // networks on the tile, then the exact parts of the step per state.
-  void step_features(IbWorkspace& ws, int n, const double* states, const double* actions, double* next,
-                     double* rewards) const {
-    const auto n_in = static_cast<std::size_t>(ib_network_inputs(inputs_, lags_));
+  // Features layout, tile by tile: the features row by row from the columns (the
+  // lags' coc from their seventh value, the goldstone penalties vectorised in float:
+  // network inputs need no more), both networks, the exact parts of the step in
+  // double, and the new observation with its coc over the oldest lag.
+  void step_feature_columns(IbWorkspace& ws, int n, double* const* vars, const double* const* actions,
+                            double* rewards) const {
+    constexpr int kS = kFeatureStride;
+    const int oldest = kS * (kIbHistoryLen - 1);
+    auto coc = [&](int lag, int i) { return vars[kS * lag + 6][i]; };
     for (int i0 = 0; i0 < n; i0 += kTile) {
       const int m = std::min(kTile, n - i0);
-      for (int j = 0; j < kTile; ++j) {
-        float* col = ws.column.data();
-        if (j < m) {
+      alignas(64) double a[3][kTile] = {};
+      alignas(64) double vn[kTile] = {};
+      alignas(64) double gn[kTile] = {};
+      alignas(64) double hn[kTile] = {};
+      alignas(64) double he[kTile] = {};
+      alignas(64) double fb_next[kTile] = {};
+      alignas(64) double oc_next[kTile];
+      for (int j = 0; j < kTile; ++j) oc_next[j] = 1.0;  // padding: a finite log
+      for (int j = 0; j < m; ++j) {
+        const int i = i0 + j;
+        for (int k = 0; k < 3; ++k) a[k][j] = std::clamp(actions[k][i], -1.0, 1.0);
+        vn[j] = plants::ib_next_velocity(vars[0][i], a[0][j]);
+        gn[j] = plants::ib_next_gain(vars[1][i], a[1][j]);
+        hn[j] = plants::ib_next_shift(vars[2][i], a[2][j]);
+        he[j] = plants::ib_effective_shift(hn[j], vars[3][i]);
+        // The next step's delayed operational cost: coc at lags 8..4 (features()'s oc_at(-1)).
+        double sum = 0;
+        for (int q = 0; q < 5; ++q) sum += kConv[static_cast<std::size_t>(q)] * coc(8 - q, i);
+        oc_next[j] = sum;
+        fb_next[j] = ib_basic_fatigue(vn[j], gn[j]);
+      }
+      auto row = [&](int r) { return ws.in.data() + static_cast<std::ptrdiff_t>(r) * kTile; };
+      auto put = [&](int r, auto value) {
+        float* dst = row(r);
+        for (int j = 0; j < m; ++j) dst[j] = static_cast<float>(value(j));
+        for (int j = m; j < kTile; ++j) dst[j] = 0.0F;
+      };
+      for (int k = 0; k < kIbHistoryLen; ++k) {
+        for (int q = 0; q < 3; ++q) put(kFSteer + 3 * k + q, [&](int j) { return vars[kS * k + q][i0 + j]; });
+      }
+      put(kFP, [&](int j) { return vars[3][i0 + j]; });
+      for (int k = 0; k < 3; ++k) put(kFAction + k, [&](int j) { return a[k][j]; });
+      put(kFNew + 0, [&](int j) { return vn[j]; });
+      put(kFNew + 1, [&](int j) { return gn[j]; });
+      put(kFNew + 2, [&](int j) { return hn[j]; });
+      put(kFHe, [&](int j) { return he[j]; });
+      put(kFLogOc, [&](int j) { return std::log(oc_next[j]); });
+      put(kFFb, [&](int j) { return fb_next[j]; });
+      for (int h = 0; h < kTile; h += simd::kLanes) {
+        const simd::vf x = simd::load(row(kFHe) + h);
+        for (int q = 0; q < 13; ++q) simd::store(row(kFPenalty + q) + h, penalty_f(q, x));
+      }
+      for (int k = 0; k < lags_; ++k) {
+        put(kFLags + 2 * k, [&](int j) {
           const int i = i0 + j;
-          ws.derived[static_cast<std::size_t>(j)] = features(lags_, states + kIbWindowSize * i, actions + 3 * i, col);
-        } else {
-          std::fill(ws.column.begin(), ws.column.end(), 0.0F);
-        }
-        for (std::size_t k = 0; k < n_in; ++k) ws.in[k * kTile + static_cast<std::size_t>(j)] = col[k];
+          double oc_k = 0;
+          for (int q = 0; q < 5; ++q) oc_k += kConv[static_cast<std::size_t>(q)] * coc(k + 9 - q, i);
+          return vars[kS * k + 4][i] - oc_k;
+        });
+        put(kFLags + 2 * k + 1, [&](int j) {
+          const int i = i0 + j;
+          return vars[kS * k + 5][i] / (ib_basic_fatigue(vars[kS * k][i], vars[kS * k + 1][i]) + 1.0);
+        });
       }
       tile_c_.forward_tile(ws.in.data(), ws.scratch.data(), ws.c.data());
       tile_f_.forward_tile(ws.in.data(), ws.scratch.data(), ws.f.data());
       for (int j = 0; j < m; ++j) {
         const int i = i0 + j;
-        const double* s = states + kIbWindowSize * i;
-        double* o = next + kIbWindowSize * i;
         // Into the benchmark's bands (ib_model.hpp): the expected c lies in
         // oc + [0, 25 (1 + max P)], f in [fb / 3, fb].
-        const Derived& d = ws.derived[static_cast<std::size_t>(j)];
-        const double c = d.oc_next + std::clamp(static_cast<double>(ws.c[static_cast<std::size_t>(j)]), 0.0, kResidualMax);
-        const double f = std::clamp((d.fb_next + 1.0) * static_cast<double>(ws.f[static_cast<std::size_t>(j)]),
-                                    d.fb_next / 3.0, d.fb_next);
-        o[0] = plants::ib_next_velocity(s[0], actions[3 * i]);
-        o[1] = plants::ib_next_gain(s[1], actions[3 * i + 1]);
-        o[2] = plants::ib_next_shift(s[2], actions[3 * i + 2]);
-        o[3] = s[3];
-        o[4] = c;
-        o[5] = f;
-        std::copy(s, s + (kIbWindowSize - kIbObsCount), o + kIbObsCount);
+        const double c = oc_next[j] + std::clamp(static_cast<double>(ws.c[static_cast<std::size_t>(j)]), 0.0, kResidualMax);
+        const double f = std::clamp((fb_next[j] + 1.0) * static_cast<double>(ws.f[static_cast<std::size_t>(j)]),
+                                    fb_next[j] / 3.0, fb_next[j]);
+        const double p = vars[3][i];
+        vars[oldest + 0][i] = vn[j];
+        vars[oldest + 1][i] = gn[j];
+        vars[oldest + 2][i] = hn[j];
+        vars[oldest + 3][i] = p;
+        vars[oldest + 4][i] = c;
+        vars[oldest + 5][i] = f;
+        vars[oldest + 6][i] = coc_of_values(vn[j], gn[j], p);
         rewards[i] = -c - 3.0 * f;
       }
+    }
+  }
+
+  // The goldstone penalty P_j(x) (plants::IbModel::penalty) for 16 values in float.
+  simd::vf penalty_f(int j, simd::vf x) const {
+    const PenaltyF& s = penalty_[static_cast<std::size_t>(j)];
+    const simd::vf ax = x < 0.0F ? -x : x;
+    const simd::vf sign = x < 0.0F ? simd::splat(-1.0F) : simd::splat(1.0F);
+    const simd::vf d = simd::vmax(simd::splat(1e-30F), ax - s.ao);
+    const simd::vf outer = sign * (s.am + s.sc * simd::exp_f(s.ex * simd::log_f(d)));
+    const simd::vf t = ax <= s.ao ? x * s.am_over_ao : outer;
+    const simd::vf r2 = t * t;
+    return (s.neg_an * r2 + s.bn * (r2 * r2)) + s.kn_sn * t;
+  }
+
+  // step(): the rows transposed into the workspace's columns (with the kept values
+  // filled in), the column step, and the shifted window back into rows.
+  void step_rows_through_columns(IbWorkspace& ws, int n, const double* states, const double* actions, double* next,
+                                 double* rewards) const {
+    const auto cap = static_cast<std::size_t>(ws.capacity());
+    const std::size_t cs = column_state_size();
+    for (std::size_t k = 0; k < cs; ++k) ws.var[k] = ws.columns.data() + k * cap;
+    for (std::size_t k = 0; k < 3; ++k) ws.act[k] = ws.columns.data() + (cs + k) * cap;
+    for (int i = 0; i < n; ++i) {
+      for (int v = 0; v < kIbWindowSize; ++v) ws.var[column_of(static_cast<std::size_t>(v))][i] = states[kIbWindowSize * i + v];
+      for (int k = 0; k < 3; ++k) ws.act[static_cast<std::size_t>(k)][i] = actions[3 * i + k];
+    }
+    init_columns(n, ws.var.data());
+    const double* act[3] = {ws.act[0], ws.act[1], ws.act[2]};
+    step_columns(ws, n, ws.var.data(), act, rewards, ws.absorbed.data());
+    const std::size_t oldest = cs - column_shift();
+    for (int i = 0; i < n; ++i) {
+      double* o = next + kIbWindowSize * i;
+      for (std::size_t k = 0; k < static_cast<std::size_t>(kIbObsCount); ++k) o[k] = ws.var[oldest + k][i];
+      std::copy(states + kIbWindowSize * i, states + kIbWindowSize * i + (kIbWindowSize - kIbObsCount), o + kIbObsCount);
     }
   }
 
@@ -387,6 +477,18 @@ class IbWorldModel final : public WorldModel {
   TileNetwork merged_f_;
   std::vector<int> kept_;
   std::size_t scratch_ = 0;
+  // Features layout: the goldstone penalties' shapes in float (penalty_f).
+  struct PenaltyF {
+    float ao, am, ex, sc, am_over_ao, neg_an, bn, kn_sn;
+  };
+  std::array<PenaltyF, 13> penalty_{};
+
+  // Column values per lag: the observation, and in the features layout its coc.
+  int per_lag() const { return inputs_ == IbInputs::kWindow ? kIbObsCount : kFeatureStride; }
+  // coc_of() of one observation (the same expression, so the same double).
+  static double coc_of_values(double v, double g, double p) {
+    return std::exp((((2.0 * p) + (2.5 * g)) + (4.0 * v)) / 100.0);
+  }
 };
 
 // ---------------------------------------------------------------------------

@@ -13,7 +13,9 @@
 //   tanh_f   absolute error <= 3e-6 on every float (rational [7/6], clamped at 7.5);
 //   sin_f, cos_f  absolute error <= 2e-7 on [-pi, pi] (reduction to [-pi/2, pi/2],
 //            Taylor polynomials of degree 11 and 12); other arguments are first
-//            reduced by 2 pi in double.
+//            reduced by 2 pi in double;
+//   exp_f    relative error <= 5e-7 on [-87, 88]; log_f relative error <= 5e-7 on
+//            normal positive floats (absolute 1e-7 near 1).
 // The networks are fitted to ~1e-3 and run in float (6e-8 resolution): tanh's 3e-6 is
 // below both; docs/notes/trainer.md ("The column engine") gives the fitness change
 // it causes.
@@ -100,6 +102,50 @@ inline vf tanh_f(vf x) {
 
 // The logistic function through tanh: 1 / (1 + e^-x) = (1 + tanh(x / 2)) / 2.
 inline vf logistic_f(vf x) { return 0.5F + 0.5F * tanh_f(0.5F * x); }
+
+// e^x: x = n ln 2 + r with |r| <= ln 2 / 2, e^r by its Taylor polynomial to r^6
+// (relative error < 3e-7), 2^n into the exponent bits; x clamped to [-87, 88] (no
+// infinities or subnormals).
+inline vf exp_f(vf x) {
+  const vf xc = vmin(splat(88.0F), vmax(splat(-87.0F), x));
+  constexpr float kShift = 12582912.0F;  // 1.5 * 2^23: adding it rounds to an integer
+  const vf shifted = xc * 1.44269504F + kShift;
+  const vf n = shifted - kShift;
+  const vf r = (xc - n * 0.693145751953125F) - n * 1.428606765330187e-06F;
+  vf p = splat(1.0F / 720.0F);
+  p = p * r + 1.0F / 120.0F;
+  p = p * r + 1.0F / 24.0F;
+  p = p * r + 1.0F / 6.0F;
+  p = p * r + 0.5F;
+  p = p * r + 1.0F;
+  p = p * r + 1.0F;
+  const vi bits = (__builtin_convertvector(n, vi) + 127) << 23;
+  vf scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return p * scale;
+}
+
+// ln x for normal x > 0: x = 2^e m with m in [sqrt(1/2), sqrt(2)), ln m = 2 atanh(s),
+// s = (m - 1) / (m + 1), by its series to s^9 (absolute error < 1e-7 on ln m).
+inline vf log_f(vf x) {
+  vi bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  vi e = (bits >> 23) - 127;
+  const vi mbits = (bits & 0x007fffff) | 0x3f800000;
+  vf m;
+  std::memcpy(&m, &mbits, sizeof m);
+  const vi big = m > 1.41421356F;
+  m = big ? m * 0.5F : m;
+  e = e - big;  // big is -1 where true
+  const vf s = (m - 1.0F) / (m + 1.0F);
+  const vf z = s * s;
+  vf p = splat(1.0F / 9.0F);
+  p = p * z + 1.0F / 7.0F;
+  p = p * z + 1.0F / 5.0F;
+  p = p * z + 1.0F / 3.0F;
+  p = p * z + 1.0F;
+  return __builtin_convertvector(e, vf) * 0.693147181F + 2.0F * s * p;
+}
 
 // sin and cos of x in [-pi, pi] (see the header comment for other arguments).
 inline void sincos_f(vf x, vf& s, vf& c) {

@@ -105,6 +105,13 @@ class WorldModel {
   // column_shift() so they become lag 0 (no copying of the window). 0: stepped in place.
   virtual bool has_column_step() const { return false; }
   virtual std::size_t column_shift() const { return 0; }
+  // A model may keep more per rollout than the state (values derived from it, kept so
+  // a step need not recompute them): column_state_size() arrays in all, state variable
+  // v in array column_of(v), and init_columns() fills the others from the state once
+  // per rollout. Defaults: the state alone, in order.
+  virtual std::size_t column_state_size() const { return state_size(); }
+  virtual std::size_t column_of(std::size_t v) const { return v; }
+  virtual void init_columns(int /*n*/, double* const* /*vars*/) const {}
   virtual void step_columns(ModelWorkspace& /*ws*/, int /*n*/, double* const* /*vars*/,
                             const double* const* /*actions*/, double* /*rewards*/,
                             unsigned char* /*absorbed*/) const {}
