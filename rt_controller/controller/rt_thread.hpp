@@ -98,15 +98,16 @@ class WakeSignal {
 
   // RT thread: sleeps until the counter differs from `seen` (true) or until the
   // absolute CLOCK_MONOTONIC time `deadline_ns` (false). Spurious wakes and EINTR
-  // re-check and sleep again to the same absolute deadline.
+  // re-check and sleep again to the same absolute deadline; any other error (EINVAL: a
+  // deadline the kernel refuses) returns as a timeout would, never spins.
   bool wait_until(std::uint32_t seen, std::int64_t deadline_ns) noexcept {
     const timespec ts = to_timespec(deadline_ns);
     while (word_.load(std::memory_order_acquire) == seen) {
       // FUTEX_WAIT_BITSET without FUTEX_CLOCK_REALTIME: absolute CLOCK_MONOTONIC timeout.
       const long r = syscall(SYS_futex, word_address(), FUTEX_WAIT_BITSET_PRIVATE, seen, &ts, nullptr,
                              FUTEX_BITSET_MATCH_ANY);
-      if (r == -1 && errno == ETIMEDOUT) return word_.load(std::memory_order_acquire) != seen;
       // 0 (woken), EAGAIN (already changed), EINTR (signal): loop re-checks.
+      if (r == -1 && errno != EAGAIN && errno != EINTR) return word_.load(std::memory_order_acquire) != seen;
     }
     return true;
   }
@@ -138,7 +139,7 @@ class PeriodicLoop {
     std::int64_t next = first_deadline(monotonic_ns(), period_ns_);
     std::uint64_t n = 0;
     while (!stop.load(std::memory_order_relaxed) && (max_cycles == 0 || n < max_cycles)) {
-      sleep_until(next);
+      if (!sleep_until(next)) sleep_errors_.fetch_add(1, std::memory_order_relaxed);
       const std::int64_t wake = monotonic_ns();
       cycle(next, wake);
       const std::int64_t end = monotonic_ns();
@@ -212,21 +213,31 @@ class PeriodicLoop {
   std::uint64_t timings_dropped() const { return timings_dropped_.load(std::memory_order_relaxed); }
   // Cycles of run_triggered() woken by a post (the others were watchdog timeouts).
   std::uint64_t triggered_cycles() const { return triggered_cycles_.load(std::memory_order_relaxed); }
+  // Sleeps that failed for another reason than a signal (see sleep_until()).
+  std::uint64_t sleep_errors() const { return sleep_errors_.load(std::memory_order_relaxed); }
   // The one statistics thread.
   bool pop_timing(CycleTiming& out) noexcept { return timings_.try_pop(out); }
 
- private:
-  static void sleep_until(std::int64_t deadline_ns) noexcept {
+  // Sleeps to an absolute CLOCK_MONOTONIC deadline. A signal (EINTR) sleeps again to
+  // the same deadline; any other error (EINVAL: a deadline the kernel refuses) returns
+  // false at once, so the loop runs on and counts it instead of spinning here forever.
+  // Real-time safe.
+  static bool sleep_until(std::int64_t deadline_ns) noexcept {
     const timespec ts = to_timespec(deadline_ns);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
-      // EINTR: a signal arrived; sleep again to the same absolute deadline.
-    }
+    int r = 0;
+    do {
+      r = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);  // returns the error, not -1
+    } while (r == EINTR);
+    return r == 0;
   }
+
+ private:
 
   std::int64_t period_ns_;
   std::atomic<std::uint64_t> misses_{0};
   std::atomic<std::uint64_t> cycles_{0};
   std::atomic<std::uint64_t> timings_dropped_{0};
+  std::atomic<std::uint64_t> sleep_errors_{0};
   std::atomic<std::uint64_t> triggered_cycles_{0};
   SpscRing<CycleTiming, kTimingRingCapacity> timings_;
 };

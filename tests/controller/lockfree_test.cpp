@@ -189,5 +189,44 @@ TEST(ControllerWakeSignal, TimesOutSeesEarlierPostsAndWakesAWaiter) {
   EXPECT_TRUE(woke.load());
 }
 
+// A deadline the kernel refuses (EINVAL: a negative tv_nsec) must not spin the RT
+// thread: sleep_until() returns at once and the loop runs on, counting it. Before the
+// fix every non-zero result was retried, so this test's thread never returned.
+TEST(ControllerPeriodicLoop, ARefusedDeadlineReturnsInsteadOfSpinning) {
+  std::atomic<int> result{-1};
+  std::thread sleeper([&] { result = PeriodicLoop::sleep_until(-1) ? 1 : 0; });
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (result.load() < 0 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (result.load() < 0) {
+    sleeper.detach();  // spinning forever: the bug
+    FAIL() << "sleep_until(-1) did not return within 5 s";
+  }
+  sleeper.join();
+  EXPECT_EQ(result.load(), 0);
+  // A deadline already past is no error: it returns at once, true.
+  EXPECT_TRUE(PeriodicLoop::sleep_until(1));
+  PeriodicLoop loop(1'000'000);
+  std::atomic<bool> stop{false};
+  loop.run(stop, [](std::int64_t, std::int64_t) {}, 3);
+  EXPECT_EQ(loop.cycles(), 3U);
+  EXPECT_EQ(loop.sleep_errors(), 0U);
+  // The observation-triggered loop's futex wait: the same for a refused timeout.
+  WakeSignal signal;
+  std::atomic<int> waited{-1};
+  std::thread waiter([&] { waited = signal.wait_until(signal.value(), -1) ? 1 : 0; });
+  const auto give_up_wait = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (waited.load() < 0 && std::chrono::steady_clock::now() < give_up_wait) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (waited.load() < 0) {
+    waiter.detach();
+    FAIL() << "wait_until(seen, -1) did not return within 5 s";
+  }
+  waiter.join();
+  EXPECT_EQ(waited.load(), 0);
+}
+
 }  // namespace
 }  // namespace fuzzyrl::controller
