@@ -1,6 +1,7 @@
-// Fitness engine throughput on the paper's workloads, and the FLOP rate of a plain
-// Eigen GEMM of comparable size in the same run (the "peak" the rollouts are
-// measured against).
+// Fitness engine throughput on the paper's workloads, and the FLOP rate of plain Eigen
+// GEMMs in the same run. The engine's share of the machine is `fuzzyrl bench fitness`'s
+// figure (against the engine's own kernel shapes, best of 5); the 256^3 GEMM here
+// swings 4x between runs on this VM and is no stable "peak".
 //
 //   build/bin/trainer_fitness_bench                      (random networks of the
 //       default architecture: the cost depends on the shapes, not the weights)
@@ -169,8 +170,8 @@ BENCHMARK(BM_CartpoleModelStep)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IbModelStep)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CartpolePolicyBatch)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IbPolicyBatch)->Arg(50)->Unit(benchmark::kMicrosecond);
-// The hidden-layer product of one task (64 x 64 times 64 x 50), the IB input layer
-// (64 x 186 times 186 x 50), and a large square one for the machine's peak.
+// A 64-wide hidden-layer product (64 x 64 times 64 x 50), the IB window input layer
+// (64 x 186 times 186 x 50), and a large square one.
 BENCHMARK(BM_EigenGemm)->Args({64, 64, 50})->Args({64, 186, 50})->Args({256, 256, 256})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
