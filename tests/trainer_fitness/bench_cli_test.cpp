@@ -1,8 +1,10 @@
 // `fuzzyrl bench fitness --json` as a real process: which engine runs which model, the
 // figures it reports, and its refusals. (What the figures are is measured, not tested.)
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -53,6 +55,26 @@ TEST(BenchFitnessCli, ReportsEveryFigureForEachEngine) {
       EXPECT_GT(j[k].get<double>(), 0.0) << c.args << " " << k;
     }
   }
+}
+
+// With a trained model (its data support absorbs rollouts that leave it): the steps
+// counted are the steps taken, at most the full horizon of every rollout.
+TEST(BenchFitnessCli, RunsATrainedModel) {
+  const std::string dir = ::testing::TempDir() + "fuzzyrl_bench_cli_" + std::to_string(::getpid());
+  const std::string csv = dir + "_cp.csv", model = dir + "_cp_model.json";
+  const std::string cli = std::string(FUZZYRL_CLI);
+  ASSERT_EQ(std::system((cli + " dataset --plant cartpole --out " + csv + " --trajectories 10 --steps 60 --threads 1 >/dev/null 2>&1").c_str()), 0);
+  ASSERT_EQ(std::system((cli + " model train --plant cartpole --data " + csv + " --out " + model + " --epochs 2 --threads 1 >/dev/null 2>&1").c_str()), 0);
+  const Result r = run("--plant cartpole --model " + model + " --policies 4 --states 9 --horizon 30 --repeats 1 --json");
+  std::remove(csv.c_str());
+  std::remove(model.c_str());
+  ASSERT_EQ(r.exit_code, 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["model"], model);
+  EXPECT_EQ(j["layout"], "trained");
+  const double steps_per_eval = j["model_steps_per_s"].get<double>() / j["evaluations_per_s"].get<double>();
+  EXPECT_GT(steps_per_eval, 0.0);
+  EXPECT_LE(steps_per_eval, 9.0 * 30.0 + 1e-6);
 }
 
 TEST(BenchFitnessCli, RefusesBadOptionsWithUsageExit) {
