@@ -15,6 +15,7 @@
 #include "hil/dds_endpoints.hpp"
 #include "hil/recorder.hpp"
 #include "hil/stats.hpp"
+#include "idl/plant_ids.hpp"
 #include "idl/topics.hpp"
 
 namespace fuzzyrl::hil {
@@ -29,7 +30,6 @@ std::string seconds(double s) {
   return buf;
 }
 
-std::uint32_t plant_id(const std::string& name) { return name == "ib" ? msg::kPlantIb : msg::kPlantCartpole; }
 
 // What ended the wait for an answer or a tick.
 enum class Wake { kReady, kReset, kStop, kTimeout };
@@ -46,6 +46,7 @@ class PlantNode {
     validate();
     period_ = cfg_.period_s > 0 ? cfg_.period_s : plant_->control_period();
     has_success_ = cfg_.plant.name == "cartpole";
+    wire_id_ = dds::plant_wire_id(cfg_.plant.name);  // refuses a plant without one
     if (!cfg_.record_path.empty()) {
       recorder_ = std::make_unique<Recorder>(cfg_.record_path, plant_->observation_names(), plant_->action_names());
     }
@@ -411,7 +412,7 @@ class PlantNode {
   void publish(double reward) {
     ++seq_;
     current_ = msg::Observation{};
-    current_.plant(plant_id(cfg_.plant.name));
+    current_.plant(wire_id_);
     current_.seq(seq_);
     current_.episode(episode_.episode);
     current_.sim_time(static_cast<double>(step_in_episode_) * plant_->control_period());
@@ -485,6 +486,7 @@ class PlantNode {
   std::vector<double> action_;
   double period_ = 0.02;
   bool has_success_ = false;
+  std::uint32_t wire_id_ = 0;  // the plant id its samples carry
 
   std::mutex mutex_;
   std::condition_variable cv_;

@@ -4,9 +4,11 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include <toml++/toml.h>
 
+#include "rt_controller/controller/policy_msg.hpp"
 #include "rt_controller/policy/policy.hpp"
 
 namespace fuzzyrl::controller {
@@ -106,6 +108,11 @@ ControllerConfig load_config(const std::string& path) {
 void check_config(const ControllerConfig& c, const std::string& source) {
   const policy::PlantSpec* spec = policy::find_plant_spec(c.plant);
   if (spec == nullptr) fail(source, "plant", "unknown plant '" + c.plant + "' (cartpole or ib)");
+  try {
+    (void)plant_id(c.plant);  // the samples' plant id: a plant without one would drop every observation
+  } catch (const std::invalid_argument& e) {
+    fail(source, "plant", e.what());
+  }
   if (!std::isfinite(c.rate_hz) || c.rate_hz <= 0.0 || c.rate_hz > 20000.0) {
     fail(source, "rate_hz", "must be in (0, 20000], got " + std::to_string(c.rate_hz));
   }

@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "idl/plant_ids.hpp"
+
 namespace fuzzyrl::controller {
 namespace {
 
@@ -99,10 +101,6 @@ policy::Policy from_msg(const msg::Policy& m) {
   return p;
 }
 
-std::uint32_t plant_id(const std::string& plant) {
-  if (plant == "cartpole") return msg::kPlantCartpole;
-  if (plant == "ib") return msg::kPlantIb;
-  return 0;
-}
+std::uint32_t plant_id(const std::string& plant) { return dds::plant_wire_id(plant); }
 
 }  // namespace fuzzyrl::controller

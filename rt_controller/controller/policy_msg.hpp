@@ -17,7 +17,8 @@ msg::Policy to_msg(const policy::Policy& policy);
 // validates it against its plant before compiling).
 policy::Policy from_msg(const msg::Policy& sample);
 
-// The plant id carried in Observation/Action samples (msg::kPlant*), or 0 if unknown.
+// The plant id carried in Observation/Action samples (msg::kPlant*, idl/plant_ids.hpp);
+// throws std::invalid_argument for a plant without one.
 std::uint32_t plant_id(const std::string& plant);
 
 }  // namespace fuzzyrl::controller

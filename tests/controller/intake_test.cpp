@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <variant>
 
 #include "rt_controller/controller/policy_intake.hpp"
@@ -21,6 +22,14 @@ std::string rejection(PolicyIntake& intake, const policy::Policy& p) {
     return rej->reason;
   }
   return "";
+}
+
+// The controller's plant id is the plant nodes' (idl/plant_ids.hpp): a plant without
+// one is refused, where it used to become id 0 and every observation was dropped.
+TEST(ControllerIntake, PlantIdsAreTheSharedOnesAndAnUnknownPlantIsRefused) {
+  EXPECT_EQ(plant_id("cartpole"), msg::kPlantCartpole);
+  EXPECT_EQ(plant_id("ib"), msg::kPlantIb);
+  EXPECT_THROW(plant_id("mountaincar"), std::invalid_argument);
 }
 
 TEST(ControllerIntake, AcceptsAndRaisesTheVersionFloor) {

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <stdexcept>
 #include <thread>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -18,6 +19,7 @@
 
 #include "idl/dds_participant.hpp"
 #include "idl/fuzzyrlPubSubTypes.h"
+#include "idl/plant_ids.hpp"
 #include "idl/topics.hpp"
 
 namespace fuzzyrl::dds {
@@ -33,6 +35,19 @@ TEST(Dds, TopicNamesFollowTheContract) {
   EXPECT_EQ(action_topic("ib"), "fuzzyrl/ib/action");
   EXPECT_STREQ(kPolicyTopic, "fuzzyrl/policy");
   EXPECT_STREQ(kControllerStatusTopic, "fuzzyrl/controller/status");
+}
+
+// One plant id per plant for the plant nodes and the controller; a plant without one is
+// refused (the plant node sent every plant but the IB as the cart-pole, the controller
+// expected id 0 for it and dropped every observation).
+TEST(Dds, EveryPlantHasItsOwnWireIdAndAnUnknownOneIsRefused) {
+  EXPECT_EQ(fuzzyrl::dds::plant_wire_id("cartpole"), msg::kPlantCartpole);
+  EXPECT_EQ(fuzzyrl::dds::plant_wire_id("ib"), msg::kPlantIb);
+  EXPECT_NE(msg::kPlantCartpole, msg::kPlantIb);
+  EXPECT_NE(msg::kPlantCartpole, 0U);
+  EXPECT_NE(msg::kPlantIb, 0U);
+  EXPECT_THROW(fuzzyrl::dds::plant_wire_id("mountaincar"), std::invalid_argument);
+  EXPECT_THROW(fuzzyrl::dds::plant_wire_id(""), std::invalid_argument);
 }
 
 TEST(Dds, ObservationAndActionArePlainTypes) {
