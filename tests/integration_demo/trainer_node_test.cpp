@@ -119,7 +119,7 @@ class TrainerNodeOffline : public ::testing::Test {
       prev_fitness = f;
       has_published = has_published || !pt["version"].is_null();
     }
-    EXPECT_TRUE(has_published);
+    EXPECT_TRUE(has_published) << front.dump() << summary["published"].dump();
     // The last published one is the best member of the front.
     EXPECT_DOUBLE_EQ(summary["published"].back()["model_fitness"].get<double>(), prev_fitness);
     EXPECT_TRUE(fs::exists(run / "model.json"));
