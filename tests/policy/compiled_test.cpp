@@ -88,6 +88,26 @@ void expect_batch_matches_single(const PlantSpec& spec, std::size_t rules, std::
       ASSERT_NEAR(batch[i * single.size() + a], single[a], 1e-12) << "state " << i << " action " << a;
     }
   }
+  // The column form (the fitness engine's) gives the batch path's values bit for bit,
+  // also on a part of the columns starting mid-block (a segment of a task).
+  std::vector<double> columns(spec.inputs.size() * n);
+  for (std::size_t k = 0; k < spec.inputs.size(); ++k) {
+    for (std::size_t i = 0; i < n; ++i) columns[k * n + i] = states[i * stride + k];
+  }
+  std::vector<double> out(compiled.action_count() * n);
+  std::vector<double> scratch(compiled.column_scratch_size());
+  for (const std::size_t first : {std::size_t{0}, std::size_t{37}}) {
+    std::vector<const double*> in(spec.inputs.size());
+    for (std::size_t k = 0; k < in.size(); ++k) in[k] = columns.data() + k * n + first;
+    std::vector<double*> act(compiled.action_count());
+    for (std::size_t a = 0; a < act.size(); ++a) act[a] = out.data() + a * n + first;
+    compiled.evaluate_columns(in.data(), n - first, act.data(), scratch);
+    for (std::size_t i = first; i < n; ++i) {
+      for (std::size_t a = 0; a < act.size(); ++a) {
+        ASSERT_EQ(out[a * n + i], batch[i * act.size() + a]) << "state " << i << " action " << a << " from " << first;
+      }
+    }
+  }
 }
 
 TEST(PolicyCompiled, BatchAgreesWithSingleStateCartpole) {
