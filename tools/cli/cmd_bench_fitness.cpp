@@ -34,6 +34,7 @@
 #include "trainer/fitness/fitness.hpp"
 #include "trainer/model/ib_model.hpp"
 #include "trainer/model/tile_mlp.hpp"
+#include "trainer/seeds.hpp"
 
 namespace fuzzyrl::cli {
 namespace {
@@ -267,7 +268,8 @@ void run(const Options& o) {
   std::vector<policy::CompiledPolicy> pols;
   for (int i = 0; i < o.policies; ++i) {
     pols.push_back(policy::CompiledPolicy::compile(
-        policy::random_policy(engine->spec(), o.seed * 1000003ULL + static_cast<std::uint64_t>(i), po), engine->spec()));
+        policy::random_policy(engine->spec(), trainer::child_seed(o.seed, trainer::SeedStream::kBenchPolicy, static_cast<std::uint64_t>(i)), po),
+        engine->spec()));
   }
   std::vector<const policy::CompiledPolicy*> ptrs;
   for (const auto& p : pols) ptrs.push_back(&p);

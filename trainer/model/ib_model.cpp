@@ -12,6 +12,7 @@
 #include "plants/ib/ib_steering.hpp"
 #include "trainer/model/simd.hpp"
 #include "trainer/model/tile_mlp.hpp"
+#include "trainer/seeds.hpp"
 
 namespace fuzzyrl::trainer {
 namespace {
@@ -664,7 +665,8 @@ IbTrained train_ib_model(const plants::Dataset& data, const std::vector<std::siz
     auto fit = [&](int k) {
       const char* name = k == 0 ? "c" : "f";
       TrainConfig tc = config.net;
-      tc.seed = config.seed * 1000 + static_cast<std::uint64_t>(k) + 100 * static_cast<std::uint64_t>(round);
+      // Network k of rollout round `round` (k < 2).
+      tc.seed = child_seed(config.seed, SeedStream::kIbNetwork, 2 * static_cast<std::uint64_t>(round) + static_cast<std::uint64_t>(k));
       nets[static_cast<std::size_t>(k)] = train_network(
           tr.x, k == 0 ? tr.yc : tr.yf, va.x, k == 0 ? va.yc : va.yf, OutputKind::kLinear, tc, &reports[static_cast<std::size_t>(k)],
           [&](int epoch, double val) {

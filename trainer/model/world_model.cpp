@@ -15,6 +15,7 @@
 #include "trainer/model/ib_model.hpp"
 #include "trainer/model/simd.hpp"
 #include "trainer/model/tile_mlp.hpp"
+#include "trainer/seeds.hpp"
 
 namespace fuzzyrl::trainer {
 namespace {
@@ -620,7 +621,7 @@ std::unique_ptr<WorldModel> train_world_model(const plants::Dataset& data, const
   std::vector<Job> jobs;
   auto add_job = [&](std::string name, MatrixF xt, MatrixF yt, MatrixF xv, MatrixF yv, OutputKind kind) {
     Job job{std::move(name), std::move(xt), std::move(yt), std::move(xv), std::move(yv), kind, config.net, {}, {}};
-    job.config.seed = config.seed * 1000 + jobs.size();
+    job.config.seed = child_seed(config.seed, SeedStream::kCartpoleNetwork, jobs.size());
     jobs.push_back(std::move(job));
   };
   std::unique_ptr<WorldModel> model;

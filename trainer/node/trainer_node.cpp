@@ -36,6 +36,7 @@
 #include "trainer/model/world_model.hpp"
 #include "trainer/node/exploration.hpp"
 #include "trainer/node/live_tracker.hpp"
+#include "trainer/seeds.hpp"
 
 namespace fuzzyrl::trainer {
 namespace {
@@ -811,7 +812,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
       pso.particles = static_cast<std::size_t>(cfg.particles);
       pso.max_iterations = static_cast<std::size_t>(cfg.iterations);
       pso.topology = parse_topology(cfg.topology);
-      pso.seed = cfg.seed * 1000 + static_cast<std::uint64_t>(round);
+      pso.seed = child_seed(cfg.seed, SeedStream::kPsoRound, static_cast<std::uint64_t>(round));
       if (cfg.search_seconds > 0) pso.max_seconds = std::max(1.0, cfg.search_seconds - (run.elapsed() - t_search));
       // The lineage's swarm goes on where its last round stopped (its first round
       // starts a fresh swarm from this round's seed).
@@ -885,6 +886,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
             (cfg.plant == "ib" ? " start states (" + cfg.ib_starts + ")" : std::string(" start states")) +
             ", horizon " + std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
     fgprl::ParetoArchive archive;
+    int best_complexity = 0;  // of the front member `best` was made from
     struct PublishedPoint {
       int complexity;
       double fitness;
@@ -892,7 +894,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     };
     std::vector<PublishedPoint> published_points;
     for (int round = 0; another_round(round); ++round) {
-      gp.seed = cfg.seed * 1000 + static_cast<std::uint64_t>(round);
+      gp.seed = child_seed(cfg.seed, SeedStream::kGpRound, static_cast<std::uint64_t>(round));
       const double t_round = run.elapsed();
       const fgprl::FgprlResult r = fgprl::run_fgprl(spec, bounds, batch, gp);
       for (const auto& g : r.curve) {
@@ -907,8 +909,12 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
       if (archive.size() == 0) continue;
       // Sorted by complexity with fitness strictly increasing: the last is the best.
       const fgprl::Member& top = archive.members().back();
-      if (top.fitness > best_fitness) {
+      // A simpler tree of the same F~ displaces the best from the front: it is the better
+      // policy to read and sign off, so it is published too (without the margin).
+      const bool simpler = best && top.fitness == best_fitness && top.complexity < best_complexity;
+      if (top.fitness > best_fitness || simpler) {
         best_fitness = top.fitness;
+        best_complexity = top.complexity;
         best = fgprl::to_policy(top.tree, spec);
       }
       run.event("search", {{"round", round}, {"evaluations", evaluations}, {"best_model_fitness", best_fitness},
@@ -920,7 +926,8 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
               (std::isfinite(active_fitness) ? num(active_fitness) : std::string("none")));
       maybe_reinstate();
       maybe_aggregate(round);
-      if (best && best_fitness > active_fitness + cfg.margin && may_replace_active(round)) {
+      if (best && (best_fitness > active_fitness + cfg.margin || (simpler && best_fitness >= active_fitness)) &&
+          may_replace_active(round)) {
         nlohmann::json prov = search_provenance(round);
         prov.update({{"population", cfg.population}, {"generations", cfg.generations}, {"max_rules", cfg.max_rules},
                      {"gp_seed", gp.seed}, {"tune", {{"particles", gp.tune_particles}, {"iterations", gp.tune_iterations}}},

@@ -18,7 +18,8 @@
 //      has no per-generation hook), the tuned fronts merged into one Pareto archive
 //      whose best member is the round's candidate.
 //      After each round, when the best candidate's F~ beats the active policy's F~
-//      by more than `margin`, it is published with the next version, and the node
+//      by more than `margin` (FGPRL also: when the front's best became a simpler tree
+//      of the same F~), it is published with the next version, and the node
 //      waits (bounded) for the controller's status to report that version active
 //      ("live") or rejected (with the controller's reason).
 //      Live selection (optional, live_episodes > 0): after each round and once after
