@@ -40,6 +40,14 @@ if(FUZZYRL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 pkg_check_modules(FUZZYLITE IMPORTED_TARGET fuzzylite)
+# Optional: the searches' scale-out over ranks (trainer/distributed). tools/setup
+# installs OpenMPI; without it the build runs every command as one process.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  message(STATUS "fuzzyrl: MPI found (${MPIEXEC_EXECUTABLE}): searches can spread over ranks")
+else()
+  message(STATUS "fuzzyrl: MPI not found: every command runs as one process")
+endif()
 
 # The Fast DDS profile every participant of the project loads by default.
 set(FUZZYRL_DDS_PROFILE "${PROJECT_SOURCE_DIR}/config/dds/localhost_only.xml")

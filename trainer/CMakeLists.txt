@@ -5,7 +5,8 @@
 #   fpsrl/    FPSRL, PSO-P labelling and AMIFS feature selection
 #   fgprl/    strongly typed GP of fuzzy policies, Pareto archive
 #   node/     the trainer node (publishes policies over DDS)
-set(trainer_parts model fitness pso fpsrl fgprl node)
+#   distributed/  the search fitness over the ranks of an MPI job
+set(trainer_parts model fitness pso fpsrl fgprl node distributed)
 set(present "")
 foreach(part ${trainer_parts})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -328,6 +329,149 @@ void CompiledPolicy::evaluate_columns(const double* const* columns, std::size_t 
         [&](std::size_t i, double* buffer) { return gather(start + i, buffer); },
         [&](std::size_t b, std::size_t i, double v) { actions[b][start + i] = v; }, scratch.data());
   }
+}
+
+}  // namespace fuzzyrl::policy
+
+// ---------------------------------------------------------------------------
+// Bytes (append_bytes / from_bytes)
+// ---------------------------------------------------------------------------
+// Layout, native byte order (every rank of one job runs the same binary): a magic
+// word, the scalars, then each array as a 64-bit length and its elements.
+namespace fuzzyrl::policy {
+namespace {
+
+constexpr std::uint32_t kBytesMagic = 0x46524350;  // "FRCP"
+
+template <typename T>
+void put(std::vector<unsigned char>& out, const T& value) {
+  const auto* p = reinterpret_cast<const unsigned char*>(&value);
+  out.insert(out.end(), p, p + sizeof(T));
+}
+template <typename T>
+void put_array(std::vector<unsigned char>& out, const std::vector<T>& values) {
+  put(out, static_cast<std::uint64_t>(values.size()));
+  const auto* p = reinterpret_cast<const unsigned char*>(values.data());
+  out.insert(out.end(), p, p + values.size() * sizeof(T));
+}
+
+struct Reader {
+  const unsigned char* p;
+  const unsigned char* end;
+  template <typename T>
+  T get(const char* what) {
+    if (static_cast<std::size_t>(end - p) < sizeof(T)) {
+      throw std::invalid_argument(std::string("compiled policy bytes: truncated at ") + what);
+    }
+    T value;
+    std::memcpy(&value, p, sizeof(T));
+    p += sizeof(T);
+    return value;
+  }
+  template <typename T>
+  std::vector<T> get_array(const char* what) {
+    const auto n = get<std::uint64_t>(what);
+    if (n > static_cast<std::uint64_t>(end - p) / sizeof(T)) {
+      throw std::invalid_argument(std::string("compiled policy bytes: truncated in ") + what);
+    }
+    std::vector<T> values(static_cast<std::size_t>(n));
+    std::memcpy(values.data(), p, values.size() * sizeof(T));
+    p += values.size() * sizeof(T);
+    return values;
+  }
+};
+
+}  // namespace
+
+void CompiledPolicy::append_bytes(std::vector<unsigned char>& out) const {
+  put(out, kBytesMagic);
+  put(out, static_cast<std::uint64_t>(input_count_));
+  put(out, version_);
+  put(out, static_cast<std::int64_t>(complexity_));
+  put(out, static_cast<std::int64_t>(max_lag_));
+  put(out, static_cast<std::uint8_t>(uniform_random_ ? 1 : 0));
+  put(out, random_seed_);
+  put(out, static_cast<std::uint64_t>(hashed_inputs_));
+  put(out, static_cast<std::uint64_t>(bases_.size()));
+  for (const Base& b : bases_) {
+    put(out, b.alpha);
+    put(out, b.scale);
+    put(out, b.offset);
+    put(out, b.rule_begin);
+    put(out, b.rule_end);
+  }
+  put_array(out, dim_begin_);
+  put_array(out, rule_output_);
+  put_array(out, dim_input_);
+  put_array(out, dim_center_);
+  put_array(out, dim_inv_two_sigma2_);
+  put_array(out, used_inputs_);
+  put_array(out, dim_column_);
+}
+
+CompiledPolicy CompiledPolicy::from_bytes(const unsigned char** cursor, const unsigned char* end) {
+  Reader in{*cursor, end};
+  if (in.get<std::uint32_t>("magic") != kBytesMagic) {
+    throw std::invalid_argument("compiled policy bytes: not a compiled policy (magic word)");
+  }
+  CompiledPolicy out;
+  out.input_count_ = static_cast<std::size_t>(in.get<std::uint64_t>("input_count"));
+  out.version_ = in.get<std::uint64_t>("version");
+  out.complexity_ = static_cast<int>(in.get<std::int64_t>("complexity"));
+  out.max_lag_ = static_cast<int>(in.get<std::int64_t>("max_lag"));
+  out.uniform_random_ = in.get<std::uint8_t>("uniform_random") != 0;
+  out.random_seed_ = in.get<std::uint64_t>("random_seed");
+  out.hashed_inputs_ = static_cast<std::size_t>(in.get<std::uint64_t>("hashed_inputs"));
+  const auto n_bases = in.get<std::uint64_t>("bases");
+  if (n_bases > 1024) throw std::invalid_argument("compiled policy bytes: implausible rule-base count");
+  for (std::uint64_t i = 0; i < n_bases; ++i) {
+    Base b{};
+    b.alpha = in.get<double>("alpha");
+    b.scale = in.get<double>("scale");
+    b.offset = in.get<double>("offset");
+    b.rule_begin = in.get<std::uint32_t>("rule_begin");
+    b.rule_end = in.get<std::uint32_t>("rule_end");
+    out.bases_.push_back(b);
+  }
+  out.dim_begin_ = in.get_array<std::uint32_t>("dim_begin");
+  out.rule_output_ = in.get_array<double>("rule_output");
+  out.dim_input_ = in.get_array<std::uint32_t>("dim_input");
+  out.dim_center_ = in.get_array<double>("dim_center");
+  out.dim_inv_two_sigma2_ = in.get_array<double>("dim_inv_two_sigma2");
+  out.used_inputs_ = in.get_array<int>("used_inputs");
+  out.dim_column_ = in.get_array<std::uint32_t>("dim_column");
+
+  // Consistency, so that evaluating what was read never reads out of range.
+  auto bad = [](const char* why) { throw std::invalid_argument(std::string("compiled policy bytes: ") + why); };
+  const std::size_t rules = out.rule_output_.size();
+  const std::size_t dims = out.dim_input_.size();
+  if (out.dim_begin_.size() != rules + 1 || out.dim_begin_.front() != 0 || out.dim_begin_.back() != dims) {
+    bad("rule dimension spans do not match the rules");
+  }
+  for (std::size_t r = 0; r < rules; ++r) {
+    if (out.dim_begin_[r] > out.dim_begin_[r + 1]) bad("rule dimension spans are not ordered");
+  }
+  if (out.dim_center_.size() != dims || out.dim_inv_two_sigma2_.size() != dims || out.dim_column_.size() != dims) {
+    bad("dimension arrays differ in length");
+  }
+  std::uint32_t next_rule = 0;
+  for (const Base& b : out.bases_) {
+    if (b.rule_begin != next_rule || b.rule_end < b.rule_begin || b.rule_end > rules) bad("rule-base spans do not chain");
+    next_rule = b.rule_end;
+  }
+  if (next_rule != rules) bad("rules outside every rule base");
+  for (std::uint32_t input : out.dim_input_) {
+    if (input >= out.input_count_) bad("a dimension reads an input beyond the spec");
+  }
+  for (int input : out.used_inputs_) {
+    if (input < 0 || static_cast<std::size_t>(input) >= out.input_count_) bad("a used input beyond the spec");
+  }
+  for (std::uint32_t column : out.dim_column_) {
+    if (column >= out.used_inputs_.size()) bad("a dimension's column beyond the used inputs");
+  }
+  if (out.hashed_inputs_ > out.input_count_) bad("hashed inputs beyond the spec");
+  *cursor = in.p;
+  return out;
 }
 
 }  // namespace fuzzyrl::policy

@@ -57,6 +57,15 @@ class CompiledPolicy {
   void evaluate_columns(const double* const* columns, std::size_t n, double* const* actions,
                         std::span<double> scratch) const;
 
+  // The compiled form as bytes and back, exactly (every double bit for bit), for
+  // sending a policy to another process (the MPI scale-out, trainer/distributed): the
+  // receiver evaluates the same numbers without recompiling. append_bytes() adds the
+  // bytes to `out`; from_bytes() reads one policy from [*cursor, end), moves *cursor
+  // past it, and throws std::invalid_argument for truncated or inconsistent bytes
+  // (indices out of range, rule spans that do not chain).
+  void append_bytes(std::vector<unsigned char>& out) const;
+  static CompiledPolicy from_bytes(const unsigned char** cursor, const unsigned char* end);
+
   std::size_t input_count() const { return input_count_; }
   std::size_t action_count() const { return bases_.size(); }
   std::uint64_t version() const { return version_; }

@@ -11,6 +11,7 @@ add_executable(policy_tests
   render_test.cpp
   export_test.cpp
   uniform_random_test.cpp
+  compiled_bytes_test.cpp
   alloc_counter.cpp)
 fuzzyrl_warnings(policy_tests)
 target_link_libraries(policy_tests PRIVATE fuzzyrl::policy GTest::gtest_main)

@@ -114,12 +114,12 @@ void run(Options o) {
     throw UserError(e.what());
   }
 
-  auto model_engine = search_engine(o.plant, o.model, o.data, o.n_states, o.threads, false);
+  auto model_engine = search_engine(o.plant, o.model, o.data, o.n_states, o.threads);
   const trainer::ResolvedSetup resolved = [&] {
     trainer::FitnessSetup s;
     s.plant = o.plant;
     s.n_states = o.n_states;
-    s.threads = o.threads;
+    s.threads = trainer::distributed::rank_threads(o.threads, trainer::distributed::Cluster::get());
     return trainer::resolve(s);
   }();
   std::fprintf(stderr,
@@ -145,7 +145,7 @@ void run(Options o) {
 
   // Real fitness of the tuned front on the test states, in one call.
   const auto real_start = std::chrono::steady_clock::now();
-  auto real_engine = search_engine(o.plant, o.model, o.data, o.n_states, o.threads, true);
+  auto real_engine = real_test_engine(o.plant, o.data, o.n_states, o.threads);
   std::vector<policy::Policy> policies;
   std::vector<policy::CompiledPolicy> compiled;
   for (const auto& m : result.tuned_front) {
@@ -204,10 +204,14 @@ void run(Options o) {
   }
   nlohmann::json untuned_front = nlohmann::json::array();
   for (const auto& u : result.front) untuned_front.push_back({{"complexity", u.complexity}, {"model_fitness", u.fitness}});
+  // The front file holds no timings, so that a seed gives the same file byte for byte
+  // (on any number of MPI ranks); the generations' wall times are in the summary.
   nlohmann::json curve = nlohmann::json::array();
+  nlohmann::json curve_seconds = nlohmann::json::array();
   for (const auto& s : result.curve) {
     curve.push_back({{"generation", s.generation}, {"evaluations", s.evaluations}, {"best", s.best_fitness},
-                     {"front_size", s.front_size}, {"seconds", s.seconds}});
+                     {"front_size", s.front_size}});
+    curve_seconds.push_back({{"generation", s.generation}, {"seconds", s.seconds}});
   }
   const std::uint64_t total_evals = result.evaluations + result.tune_evaluations;
   const nlohmann::json front{{"format", "fuzzyrl.fgprl_front"},
@@ -231,7 +235,7 @@ void run(Options o) {
     if (!out) throw UserError("--out: cannot write " + o.out);
   }
 
-  const nlohmann::json j{{"front_size", result.tuned_front.size()},
+  nlohmann::json j{{"front_size", result.tuned_front.size()},
                          {"untuned_front_size", result.front.size()},
                          {"evaluations", result.evaluations},
                          {"tune_evaluations", result.tune_evaluations},
@@ -249,13 +253,16 @@ void run(Options o) {
                          {"seed", o.seed},
                          {"threads", resolved.threads},
                          {"front", o.out},
-                         {"members", summary_members}};
+                         {"members", summary_members},
+                         {"curve_seconds", curve_seconds}};
+  add_rank_figures(j, model_engine->rank_stats());
   if (o.json) {
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("FGPRL %s: front of %zu (tuned from %zu), %llu + %llu evaluations, %.1f s -> %s\n", o.plant.c_str(),
                 result.tuned_front.size(), result.front.size(), static_cast<unsigned long long>(result.evaluations),
                 static_cast<unsigned long long>(result.tune_evaluations), wall_s, o.out.c_str());
+    print_rank_line("fgprl", model_engine->rank_stats());
     std::printf("%10s %14s %14s\n", "complexity", "model F~", "real F");
     for (const auto& m : summary_members) {
       std::printf("%10d %14.6g %14.6g\n", m["complexity"].get<int>(), m["model_fitness"].get<double>(),

@@ -198,7 +198,7 @@ void run(Options o) {
     throw UserError(std::string("--topology: ") + e.what());
   }
 
-  auto model_engine = search_engine(o.plant, o.model, o.data, o.n_states, o.threads, false);
+  auto model_engine = search_engine(o.plant, o.model, o.data, o.n_states, o.threads);
   std::fprintf(stderr, "fpsrl: %s, %zu rules per rule base, complexity %d, %zu parameters, bounds from %s\n",
                o.plant.c_str(), o.rules, encoding->complexity(), encoding->dimension(), bounds_source.c_str());
   trainer::FpsrlResult result;
@@ -209,7 +209,7 @@ void run(Options o) {
   }
   const double search_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  auto real_engine = search_engine(o.plant, o.model, o.data, o.n_states, o.threads, true);
+  auto real_engine = real_test_engine(o.plant, o.data, o.n_states, o.threads);
   const trainer::FitnessResult real = evaluate_one(*real_engine, result.policy);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // The search's evaluation count, before any baseline evaluations.
@@ -263,12 +263,14 @@ void run(Options o) {
                          {"seed", o.seed},
                          {"policy", o.out}};
   if (o.baselines > 0) j["baselines"] = baselines;
+  add_rank_figures(j, model_engine->rank_stats());
   if (o.json) {
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("FPSRL %s, complexity %d: model F~ = %.6g, real F = %.6g (success %.0f%%), %llu evaluations, %.1f s -> %s\n",
                 o.plant.c_str(), encoding->complexity(), result.fitness, real.fitness, 100.0 * real.success_rate,
                 static_cast<unsigned long long>(evaluations), wall_s, o.out.c_str());
+    print_rank_line("fpsrl", model_engine->rank_stats());
   }
 }
 

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "tools/cli/command.hpp"
+#include "trainer/distributed/cluster.hpp"
+#include "trainer/distributed/distributed_engine.hpp"
 
 namespace fuzzyrl::cli {
 namespace {
@@ -39,8 +41,28 @@ int exit_code() { return exit_code_storage(); }
 
 }  // namespace fuzzyrl::cli
 
+namespace {
+
+// The command's outcome once this process's part of an MPI job (if any) is over:
+// rank 0 stops the worker ranks before it returns.
+int finish(int code) {
+  fuzzyrl::trainer::distributed::Cluster::get().finish();
+  return code;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace fuzzyrl::cli;
+  namespace distributed = fuzzyrl::trainer::distributed;
+  // Under mpirun / srun every rank but 0 only evaluates fitness for rank 0's search.
+  try {
+    distributed::Cluster& cluster = distributed::Cluster::start(&argc, &argv);
+    if (!cluster.coordinator()) return distributed::serve(cluster);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fuzzyrl: error: %s\n", e.what());
+    return 3;
+  }
   CLI::App app{
       "fuzzyrl: learn interpretable fuzzy controllers from recorded plant data (FPSRL, FGPRL)\n"
       "and run them in a real-time controller over Fast DDS.",
@@ -55,14 +77,14 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return finish(app.exit(e));
   } catch (const UserError& e) {
     const auto* sub = app.get_subcommands().empty() ? nullptr : app.get_subcommands().front();
     std::fprintf(stderr, "fuzzyrl%s%s: error: %s\n", sub ? " " : "", sub ? sub->get_name().c_str() : "", e.what());
-    return 2;
+    return finish(2);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fuzzyrl: error: %s\n", e.what());
-    return 3;
+    return finish(3);
   }
-  return exit_code();
+  return finish(exit_code());
 }

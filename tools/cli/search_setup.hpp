@@ -1,15 +1,19 @@
 #pragma once
 // The set-up `fuzzyrl fpsrl` and `fuzzyrl fgprl` share: parameter bounds from the data,
-// the fitness engines (model on the training states, real plant on the test states)
-// and the model's own data set, each failure turned into a UserError that names the
-// option at fault.
+// the fitness engines (model on the training states, over the MPI ranks if any; real
+// plant on the test states) and the model's own data set, each failure turned into a
+// UserError that names the option at fault.
+#include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "rt_controller/policy/policy.hpp"
 #include "tools/cli/command.hpp"
+#include "trainer/distributed/distributed_engine.hpp"
 #include "trainer/fitness/fitness.hpp"
 #include "trainer/fpsrl/fpsrl.hpp"
 
@@ -26,23 +30,61 @@ inline std::vector<trainer::ValueRange> search_bounds(const std::string& data, c
   }
 }
 
-// The model fitness (training states) or, with `real`, the real plant's (test states).
-inline std::unique_ptr<trainer::FitnessEngine> search_engine(const std::string& plant, const std::string& model,
-                                                             const std::string& data, int n_states, int threads,
-                                                             bool real) {
+// The search's model fitness on the training states, spread over the ranks of an MPI
+// job when there is one (trainer/distributed).
+inline std::unique_ptr<trainer::distributed::DistributedEngine> search_engine(const std::string& plant,
+                                                                              const std::string& model,
+                                                                              const std::string& data, int n_states,
+                                                                              int threads) {
   trainer::FitnessSetup setup;
   setup.plant = plant;
-  setup.model_path = real ? "" : model;
-  setup.real = real;
+  setup.model_path = model;
   setup.data_path = data;
-  setup.states = real ? "test" : "train";
+  setup.states = "train";
+  setup.n_states = n_states;
+  setup.threads = threads;
+  try {
+    return trainer::distributed::make_search_engine(setup);
+  } catch (const std::exception& e) {
+    throw UserError(std::string("--model: ") + e.what());
+  }
+}
+
+// The real plant's fitness on the test states (one process).
+inline std::unique_ptr<trainer::FitnessEngine> real_test_engine(const std::string& plant, const std::string& data,
+                                                                int n_states, int threads) {
+  trainer::FitnessSetup setup;
+  setup.plant = plant;
+  setup.real = true;
+  setup.data_path = data;
+  setup.states = "test";
   setup.n_states = n_states;
   setup.threads = threads;
   try {
     return trainer::make_fitness_engine(setup);
   } catch (const std::exception& e) {
-    throw UserError(std::string(real ? "real plant: " : "--model: ") + e.what());
+    throw UserError(std::string("real plant: ") + e.what());
   }
+}
+
+// The summary's scale-out figures: "ranks", per-rank "busy_s", "efficiency" (the share
+// of the ranks' time in the search's evaluations spent evaluating) and "scale_out"
+// (evaluate_s, batches, chunks, bytes_out, bytes_in).
+inline void add_rank_figures(nlohmann::json& summary, const trainer::distributed::RankStats& stats) {
+  const nlohmann::json all = stats.to_json();
+  summary["ranks"] = all["ranks"];
+  summary["busy_s"] = all["busy_s"];
+  summary["efficiency"] = all["efficiency"];
+  summary["scale_out"] = {{"evaluate_s", all["evaluate_s"]}, {"batches", all["batches"]}, {"chunks", all["chunks"]},
+                          {"bytes_out", all["bytes_out"]}, {"bytes_in", all["bytes_in"]}};
+}
+
+// One line for the text summary when the search ran over more than one rank.
+inline void print_rank_line(const char* command, const trainer::distributed::RankStats& stats) {
+  if (stats.ranks <= 1) return;
+  std::printf("%s: %d MPI ranks, efficiency %.2f, %.1f MB out, %.1f MB in\n", command, stats.ranks,
+              stats.efficiency(), static_cast<double>(stats.bytes_out) / 1e6,
+              static_cast<double>(stats.bytes_in) / 1e6);
 }
 
 // Without --data, the data set the model was trained on (its file records the path).

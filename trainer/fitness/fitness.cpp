@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <thread>
@@ -118,8 +119,12 @@ Starts make_starts(const FitnessSetup& setup, const ResolvedSetup& r, bool need_
     st.full_size = 4;
     return st;
   }
-  if (setup.data_path.empty()) throw std::invalid_argument("IB start states come from a data set: give its path (--data)");
-  const plants::Dataset data = plants::read_dataset(setup.data_path);
+  if (setup.data_path.empty() && !setup.data) {
+    throw std::invalid_argument("IB start states come from a data set: give its path (--data)");
+  }
+  std::optional<plants::Dataset> read;
+  if (!setup.data) read = plants::read_dataset(setup.data_path);
+  const plants::Dataset& data = setup.data ? *setup.data : *read;
   check_dataset(data, "ib", setup.data_path);
   const std::vector<std::size_t> rows = ib_start_rows(data, r.n_states, setup.seed, test, setup.ib_starts);
   const std::vector<TrajectoryRange> trajs = trajectories(data);

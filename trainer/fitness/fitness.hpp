@@ -56,6 +56,9 @@ struct FitnessSetup {
   std::string model_path;       // world model file; empty => real plant
   bool real = false;            // true: the real plant library (model_path ignored)
   std::string data_path;        // IB: start states (and their full state for --real)
+  // The data set already in memory (optional): used in place of reading data_path,
+  // which then only names it in messages (the MPI ranks receive the file's rows).
+  std::shared_ptr<const plants::Dataset> data;
   std::string states = "train"; // or "test"
   // IB start rows: "window" (the paper's: rows with a full 30-step history), "reset"
   // (the first row of each trajectory: the benchmark's reset state, its window padded

@@ -28,6 +28,7 @@
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/policy_json.hpp"
 #include "rt_controller/policy/validate.hpp"
+#include "trainer/distributed/distributed_engine.hpp"
 #include "trainer/fgprl/fgprl.hpp"
 #include "trainer/fgprl/tree.hpp"
 #include "trainer/fitness/fitness.hpp"
@@ -578,8 +579,10 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     fs_setup.data_path = data_path;  // the IB's start states
     fs_setup.ib_starts = cfg.ib_starts;
   }
-  auto engine = make_model_fitness_engine(fs_setup, model);
+  // The search's fitness, over the ranks of an MPI job when there is one.
+  auto engine = distributed::make_search_engine(fs_setup, model);
   std::uint64_t pruned_by_earlier_engines = 0;  // engines of the models retrained away
+  distributed::RankStats ranks_of_earlier_engines;
   const ResolvedSetup resolved = resolve(fs_setup);
   auto model_fitness = [&](const policy::Policy& p) {
     const auto c = policy::CompiledPolicy::compile(p, spec);
@@ -719,7 +722,9 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     model = std::move(retrained);
     model_path = retrained_path;
     pruned_by_earlier_engines += engine->pruned_evaluations();
-    engine = make_model_fitness_engine(fs_setup, model);
+    ranks_of_earlier_engines += engine->rank_stats();
+    engine.reset();  // its workers' engines go before the new ones come
+    engine = distributed::make_search_engine(fs_setup, model);
     const double old_best = best_fitness;
     if (cfg.method == "fpsrl") {
       // The best is one of the lineages' bests; on the new model another may lead.
@@ -1029,6 +1034,16 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   summary["published"] = published;
   summary["evaluations"] = evaluations;
   summary["pruned_evaluations"] = pruned_by_earlier_engines + engine->pruned_evaluations();
+  {
+    distributed::RankStats ranks = ranks_of_earlier_engines;
+    ranks += engine->rank_stats();
+    const nlohmann::json r = ranks.to_json();
+    summary["ranks"] = r["ranks"];
+    summary["busy_s"] = r["busy_s"];
+    summary["efficiency"] = r["efficiency"];
+    summary["scale_out"] = {{"evaluate_s", r["evaluate_s"]}, {"batches", r["batches"]}, {"chunks", r["chunks"]},
+                            {"bytes_out", r["bytes_out"]}, {"bytes_in", r["bytes_in"]}};
+  }
   summary["rounds"] = rounds_done;
   if (cfg.method == "fpsrl") summary["restarts"] = restarts;
   summary["search_seconds"] = run.elapsed() - t_search;

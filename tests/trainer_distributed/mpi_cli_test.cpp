@@ -1,0 +1,191 @@
+// The searches over real mpirun jobs of 1, 2 and 3 ranks (oversubscribed on this
+// machine): the same seed writes the same files byte for byte and reports the same
+// figures whatever the rank count; a rank that hangs or dies ends the job within a
+// bounded time, naming the rank; an input error under mpirun ends it at once.
+// Every process is bounded by `timeout`; MPI traffic stays on this host (shared memory
+// between ranks, the launcher's own channel on the loopback interface).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class MpiCli : public ::testing::Test {
+ protected:
+  static fs::path dir() { return fs::temp_directory_path() / ("fuzzyrl_mpi_cli_" + std::to_string(::getpid())); }
+
+  // `env` (VAR=value ...) then mpirun -np `ranks` fuzzyrl `args`, at most `limit_s`.
+  static Result run(int ranks, const std::string& args, const std::string& env = "", int limit_s = 120) {
+    const fs::path out = dir() / "stdout.txt";
+    const fs::path err = dir() / "stderr.txt";
+    const std::string cmd = "cd " + dir().string() +
+                            " && env OMPI_MCA_btl=self,vader OMPI_MCA_oob_tcp_if_include=lo "
+                            "OMPI_MCA_btl_vader_single_copy_mechanism=none " + env + " timeout -k 5 " +
+                            std::to_string(limit_s) + " " + FUZZYRL_MPIEXEC + " --allow-run-as-root --oversubscribe -np " +
+                            std::to_string(ranks) + " " + FUZZYRL_CLI + " " + args + " >" + out.string() + " 2>" +
+                            err.string();
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+
+  static void SetUpTestSuite() {
+    fs::remove_all(dir());
+    fs::create_directories(dir());
+    // A small data set and model: the searches below take about a second each.
+    const std::string cli = FUZZYRL_CLI;
+    const std::string prep = "cd " + dir().string() + " && " + cli +
+                             " dataset --plant cartpole --out cp.csv --seed 1 --trajectories 20 --steps 100 >/dev/null 2>&1 && " +
+                             cli + " model train --plant cartpole --data cp.csv --out cp_model.json --seed 1 --epochs 5 "
+                             "--hidden 16,16 >/dev/null 2>&1";
+    ASSERT_EQ(std::system(prep.c_str()), 0) << prep;
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir()); }
+
+  // Runs the command on 1, 2 and 3 ranks, each writing under dir()/run, and moves the
+  // folder to dir()/run<N> (the same paths inside every run's files).
+  static std::vector<nlohmann::json> on_1_2_3_ranks(const std::string& args) {
+    std::vector<nlohmann::json> summaries;
+    for (int n = 1; n <= 3; ++n) {
+      fs::remove_all(dir() / "run");
+      fs::remove_all(dir() / ("run" + std::to_string(n)));
+      fs::create_directories(dir() / "run");
+      const Result r = run(n, args + " --json");
+      EXPECT_EQ(r.exit_code, 0) << n << " ranks: " << r.err;
+      if (r.exit_code != 0) return {};
+      summaries.push_back(nlohmann::json::parse(r.out));
+      fs::rename(dir() / "run", dir() / ("run" + std::to_string(n)));
+    }
+    return summaries;
+  }
+
+  static void expect_same_file(const std::string& rel) {
+    const std::string one = slurp(dir() / "run1" / rel);
+    ASSERT_FALSE(one.empty()) << rel;
+    EXPECT_EQ(one, slurp(dir() / "run2" / rel)) << rel << ": 1 rank against 2";
+    EXPECT_EQ(one, slurp(dir() / "run3" / rel)) << rel << ": 1 rank against 3";
+  }
+
+  static void expect_rank_figures(const std::vector<nlohmann::json>& s) {
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const int n = static_cast<int>(i) + 1;
+      EXPECT_EQ(s[i]["ranks"], n);
+      ASSERT_EQ(s[i]["busy_s"].size(), static_cast<std::size_t>(n));
+      const double e = s[i]["efficiency"].get<double>();
+      EXPECT_GT(e, 0.0);
+      EXPECT_LE(e, 1.0 + 1e-9);
+      if (n > 1) {
+        EXPECT_GT(s[i]["scale_out"]["bytes_out"].get<double>(), 0.0);
+        EXPECT_GT(s[i]["scale_out"]["bytes_in"].get<double>(), 0.0);
+      }
+    }
+  }
+};
+
+TEST_F(MpiCli, FpsrlWritesTheSamePolicyOnOneTwoAndThreeRanks) {
+  const auto s = on_1_2_3_ranks(
+      "fpsrl --plant cartpole --model cp_model.json --rules 2 --particles 20 --iterations 6 --n-states 20 "
+      "--threads 1 --seed 3 --out run/policy.json");
+  ASSERT_EQ(s.size(), 3U);
+  expect_same_file("policy.json");
+  for (const char* k : {"model_fitness", "real_fitness", "evaluations", "pruned_evaluations", "iterations"}) {
+    EXPECT_EQ(s[0][k], s[1][k]) << k;
+    EXPECT_EQ(s[0][k], s[2][k]) << k;
+  }
+  EXPECT_GT(s[0]["pruned_evaluations"].get<int>(), 0) << "the floors were in play";
+  expect_rank_figures(s);
+}
+
+TEST_F(MpiCli, FgprlWritesTheSameFrontAndMembersOnOneTwoAndThreeRanks) {
+  const auto s = on_1_2_3_ranks(
+      "fgprl --plant cartpole --model cp_model.json --population 16 --generations 3 --n-states 10 "
+      "--tune-particles 6 --tune-iterations 2 --threads 1 --seed 5 --out run/front.json --policy-dir run/members");
+  ASSERT_EQ(s.size(), 3U);
+  expect_same_file("front.json");
+  ASSERT_FALSE(s[0]["members"].empty());
+  for (const auto& m : s[0]["members"]) expect_same_file("members/c" + std::to_string(m["complexity"].get<int>()) + ".json");
+  for (const char* k : {"members", "evaluations", "tune_evaluations", "best_model_fitness", "best_real_fitness"}) {
+    EXPECT_EQ(s[0][k], s[1][k]) << k;
+    EXPECT_EQ(s[0][k], s[2][k]) << k;
+  }
+  expect_rank_figures(s);
+}
+
+TEST_F(MpiCli, TheTrainersOfflineSearchPublishesTheSameVersionsOnOneTwoAndThreeRanks) {
+  const auto s = on_1_2_3_ranks(
+      "trainer run --plant cartpole --offline --data cp.csv --rounds 2 --iterations 3 --particles 10 --states 10 "
+      "--horizon 100 --model-epochs 5 --threads 1 --rules 2 --seed 2 --run-dir run");
+  ASSERT_EQ(s.size(), 3U);
+  ASSERT_GE(s[0]["published"].size(), 1U);
+  for (const auto& p : fs::directory_iterator(dir() / "run1" / "policies")) {
+    const std::string name = p.path().filename().string();
+    if (name.find("provenance") != std::string::npos) continue;  // it holds the publishing time
+    expect_same_file("policies/" + name);
+  }
+  for (const char* k : {"best_model_fitness", "evaluations", "pruned_evaluations", "rounds"}) {
+    EXPECT_EQ(s[0][k], s[1][k]) << k;
+    EXPECT_EQ(s[0][k], s[2][k]) << k;
+  }
+  expect_rank_figures(s);
+}
+
+TEST_F(MpiCli, AHungRankEndsTheJobWithinTheBoundNamingIt) {
+  const Result r = run(3,
+                       "fpsrl --plant cartpole --model cp_model.json --rules 2 --particles 20 --iterations 5 "
+                       "--n-states 20 --threads 1 --out hung.json",
+                       "FUZZYRL_MPI_FAULT=hang:2 FUZZYRL_RANK_TIMEOUT=2", 60);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.exit_code, 124) << "the job had to be killed by timeout: it hung";
+  EXPECT_NE(r.err.find("MPI rank 2 did not answer within 2 s"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir() / "hung.json"));
+}
+
+TEST_F(MpiCli, ADeadRankEndsTheJobNamingIt) {
+  const Result r = run(3,
+                       "fpsrl --plant cartpole --model cp_model.json --rules 2 --particles 20 --iterations 5 "
+                       "--n-states 20 --threads 1 --out dead.json",
+                       "FUZZYRL_MPI_FAULT=exit:1", 60);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.exit_code, 124) << "the job had to be killed by timeout: it hung";
+  // mpirun names the process as [[job,step],rank].
+  EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(\[\[[0-9]+,[0-9]+\],1\])"))) << r.err;
+  EXPECT_FALSE(fs::exists(dir() / "dead.json"));
+}
+
+TEST_F(MpiCli, AnInputErrorEndsEveryRankAtOnce) {
+  const Result r = run(2, "fpsrl --plant cartpole --model missing.json --rules 2 --out x.json", "", 60);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--model"), std::string::npos) << r.err;
+  const Result ok = run(2, "version", "", 60);
+  EXPECT_EQ(ok.exit_code, 0) << ok.err << " (a command without a search: the worker rank is told to stop)";
+}
+
+}  // namespace
