@@ -31,8 +31,10 @@ constexpr unsigned char kCreated = 1;  // u32 engine
 constexpr unsigned char kResult = 2;   // u64 call, u32 chunk, f64 busy, u64 steps, results, rollouts
 constexpr unsigned char kFailed = 3;   // u64 call (0: creation), u32 chunk or engine, string
 
-// Chunks per rank and evaluate(): enough for the dynamic hand-out to even out unequal
-// costs (pruning), few enough that each chunk still fills the engine's tasks.
+// Chunk sizes (guided self-scheduling, evaluate_spread): a chunk is at least kMinChunk
+// policies (enough columns to fill the engine's tiles) unless the batch has fewer than
+// kChunksPerRank per rank.
+constexpr std::size_t kMinChunk = 4;
 constexpr std::size_t kChunksPerRank = 8;
 // Chunks a worker holds at once (the one it evaluates and the next).
 constexpr std::size_t kInFlight = 2;
@@ -277,8 +279,10 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
   const std::size_t n = policies.size();
   const std::size_t S = n_states_;
   const auto ranks = static_cast<std::size_t>(cluster_.size());
-  const std::size_t chunk = std::max<std::size_t>(1, (n + kChunksPerRank * ranks - 1) / (kChunksPerRank * ranks));
-  const std::size_t n_chunks = (n + chunk - 1) / chunk;
+  // Guided self-scheduling: each chunk takes a share of what is left, 1 / (2 ranks) of
+  // it, but at least kMinChunk policies (at most the first chunks: n / (2 ranks)); the
+  // chunks shrink as the batch runs out, so the ranks finish close together.
+  const std::size_t min_chunk = std::max<std::size_t>(1, std::min(kMinChunk, n / (kChunksPerRank * ranks)));
   const std::uint64_t call = ++call_;
   rollouts_local_ = false;
   returns_.assign(n * S, 0.0);
@@ -294,14 +298,26 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
   offset[n] = blob.size();
 
   std::mutex mutex;
-  std::size_t next = 0;
+  std::size_t next = 0;                 // first policy not handed out
+  std::vector<std::size_t> chunk_begin;  // chunk c is [chunk_begin[c], chunk_begin[c + 1])
+  chunk_begin.reserve(n + 1);
+  chunk_begin.push_back(0);
   auto take = [&]() -> std::optional<std::size_t> {
     std::lock_guard lock(mutex);
-    if (next >= n_chunks) return std::nullopt;
-    return next++;
+    if (next >= n) return std::nullopt;
+    const std::size_t left = n - next;
+    next += std::min(left, std::max(min_chunk, (left + 2 * ranks - 1) / (2 * ranks)));
+    chunk_begin.push_back(next);
+    return chunk_begin.size() - 2;
   };
-  auto begin_of = [&](std::size_t c) { return c * chunk; };
-  auto end_of = [&](std::size_t c) { return std::min(n, (c + 1) * chunk); };
+  auto begin_of = [&](std::size_t c) {
+    std::lock_guard lock(mutex);
+    return chunk_begin[c];
+  };
+  auto end_of = [&](std::size_t c) {
+    std::lock_guard lock(mutex);
+    return chunk_begin[c + 1];
+  };
 
   // Rank 0's own share, on a thread of its own so that this one keeps the workers fed.
   std::exception_ptr local_error;
@@ -327,12 +343,17 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
     } catch (...) {
       local_error = std::current_exception();
       std::lock_guard lock(mutex);
-      next = n_chunks;  // hand out nothing more
+      next = n;  // hand out nothing more
     }
   });
 
   // Each worker holds up to kInFlight chunks, so it starts the next one the moment it
-  // answers one, without waiting for this thread to notice the answer.
+  // answers one, without waiting for this thread to notice the answer; near the end of
+  // the batch only one, so that no rank sits on work another could be doing.
+  auto in_flight = [&]() -> std::size_t {
+    std::lock_guard lock(mutex);
+    return n - next >= 2 * ranks * min_chunk ? kInFlight : 1;
+  };
   struct Worker {
     std::deque<std::size_t> chunks;  // sent, not yet answered, in order
     Clock::time_point heard;         // last answer, or when its queue last filled from empty
@@ -366,7 +387,9 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
   Backoff backoff;
   try {
     for (std::size_t k = 0; k < kInFlight; ++k) {
-      for (int r = 1; r < cluster_.size(); ++r) hand_out(r);
+      for (int r = 1; r < cluster_.size(); ++r) {
+        if (workers[static_cast<std::size_t>(r)].chunks.size() < in_flight()) hand_out(r);
+      }
     }
     for (;;) {
       bool progressed = false;
@@ -377,7 +400,7 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
         const auto kind = in.get<unsigned char>("kind");
         if (kind != kResult && kind != kFailed) continue;
         if (in.get<std::uint64_t>("call") != call) continue;  // a late answer to an earlier call
-        const auto c = in.get<std::uint32_t>("chunk");
+        const std::size_t c = in.get<std::uint32_t>("chunk");
         Worker& wk = workers[static_cast<std::size_t>(m->source)];
         if (wk.chunks.empty() || wk.chunks.front() != c) continue;
         wk.chunks.pop_front();
@@ -385,7 +408,7 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
         if (kind == kFailed) {
           if (failure.empty()) failure = "MPI rank " + std::to_string(m->source) + ": " + in.get_string("error");
           std::lock_guard lock(mutex);
-          next = n_chunks;
+          next = n;
           continue;
         }
         const std::size_t b = begin_of(c), e = end_of(c);
@@ -409,7 +432,7 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
       bool any_out = false;
       for (int r = 1; r < cluster_.size(); ++r) {
         Worker& wk = workers[static_cast<std::size_t>(r)];
-        while (wk.chunks.size() < kInFlight && failure.empty() && hand_out(r)) progressed = true;
+        while (wk.chunks.size() < in_flight() && failure.empty() && hand_out(r)) progressed = true;
         if (!wk.chunks.empty()) {
           any_out = true;
           if (seconds_since(wk.heard) > timeout) {
@@ -422,7 +445,7 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
       bool all_taken;
       {
         std::lock_guard lock(mutex);
-        all_taken = next >= n_chunks;
+        all_taken = next >= n;
       }
       if (all_taken && !any_out) break;
       if (progressed) {

@@ -6,8 +6,9 @@
 // fgprl, the trainer's search rounds). It sends every worker the set-up, the world
 // model (as its JSON text, which round-trips every double) and, for the IB, the data
 // set's rows; each worker builds the same ColumnEngine. Each evaluate() then cuts the
-// batch into chunks of consecutive policies (about eight per rank) and hands them out
-// as ranks become free: rank 0 evaluates chunks on a thread of its own while its main
+// batch into chunks of consecutive policies (guided: each takes a share of what is
+// left, so they shrink towards the end) and hands them out as ranks become free, two
+// at a time per worker: rank 0 evaluates chunks on a thread of its own while its main
 // thread sends chunks to idle workers and collects their answers, so with pruning
 // floors (unequal costs) no rank waits for a slow one while work is left. A policy
 // travels in its compiled form (CompiledPolicy::append_bytes), so every rank computes
