@@ -67,6 +67,12 @@ class MpiCli : public ::testing::Test {
                              cli + " model train --plant cartpole --data cp.csv --out cp_model.json --seed 1 --epochs 5 "
                              "--hidden 16,16 >/dev/null 2>&1";
     ASSERT_EQ(std::system(prep.c_str()), 0) << prep;
+    const std::string prep_ib = "cd " + dir().string() + " && " + cli +
+                                " dataset --plant ib --out ib.csv --seed 1 --trajectories 4 --steps 100 --per-setpoint 1 "
+                                ">/dev/null 2>&1 && " + cli +
+                                " model train --plant ib --data ib.csv --out ib_model.json --seed 1 --epochs 2 "
+                                "--hidden 8,8 >/dev/null 2>&1";
+    ASSERT_EQ(std::system(prep_ib.c_str()), 0) << prep_ib;
   }
   static void TearDownTestSuite() { fs::remove_all(dir()); }
 
@@ -121,6 +127,21 @@ TEST_F(MpiCli, FpsrlWritesTheSamePolicyOnOneTwoAndThreeRanks) {
     EXPECT_EQ(s[0][k], s[2][k]) << k;
   }
   EXPECT_GT(s[0]["pruned_evaluations"].get<int>(), 0) << "the floors were in play";
+  expect_rank_figures(s);
+}
+
+// The IB's start states come from the data set, which rank 0 sends the workers.
+TEST_F(MpiCli, FpsrlOnTheIbWritesTheSamePolicyOnOneTwoAndThreeRanks) {
+  const auto s = on_1_2_3_ranks(
+      "fpsrl --plant ib --model ib_model.json --data ib.csv --rules 2 --inputs v@0,g@0,h@0 --particles 8 "
+      "--iterations 3 --n-states 6 --threads 1 --seed 4 --out run/policy.json");
+  ASSERT_EQ(s.size(), 3U);
+  expect_same_file("policy.json");
+  for (const char* k : {"model_fitness", "real_fitness", "evaluations"}) {
+    EXPECT_EQ(s[0][k], s[1][k]) << k;
+    EXPECT_EQ(s[0][k], s[2][k]) << k;
+  }
+  EXPECT_GT(s[1]["scale_out"]["bytes_out"].get<double>(), 100000.0) << "the data set's rows went to the worker";
   expect_rank_figures(s);
 }
 
