@@ -1,11 +1,15 @@
 #include "hil/scenario.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
 
 #include <toml++/toml.h>
+
+#include "plants/plant.hpp"
+#include "rt_controller/policy/input_file.hpp"
 
 namespace fuzzyrl::hil {
 namespace {
@@ -150,6 +154,44 @@ std::vector<std::vector<double>> read_states(const toml::table& t, const std::st
   return out;
 }
 
+// A start state the plant can hold: the cart-pole's full state is its observation, so
+// each value lies in the observation's range; the IB's latent state has no ranges of
+// its own, so its values are bounded by kLatentBound (far above any the benchmark
+// reaches). A state of 1e308 ran and reported "ok".
+void check_start_states(const Scenario& s, const std::string& source) {
+  constexpr double kLatentBound = 1e6;
+  const auto plant = plants::make_plant(s.plant.name);
+  const bool observed = plant->full_state_names() == plant->observation_names();
+  for (std::size_t i = 0; i < s.start_states.size(); ++i) {
+    for (std::size_t j = 0; j < s.start_states[i].size(); ++j) {
+      const double v = s.start_states[i][j];
+      const std::string key = "start_states[" + std::to_string(i) + "][" + std::to_string(j) + "]";
+      if (observed && j < plant->observation_ranges().size()) {
+        const auto& r = plant->observation_ranges()[j];
+        if (v < r.low || v > r.high) {
+          std::ostringstream os;
+          os << v << " is outside " << plant->observation_names()[j] << "'s range [" << r.low << ", " << r.high << "]";
+          fail(source, key, os.str());
+        }
+      } else if (std::abs(v) > kLatentBound) {
+        std::ostringstream os;
+        os << v << " exceeds " << kLatentBound << " in magnitude (no " << s.plant.name << " state holds that)";
+        fail(source, key, os.str());
+      }
+    }
+  }
+}
+
+// The run folder is named after the scenario: a name that is a path ("../../escaped")
+// would put it outside the runs folder.
+void check_name(const std::string& name, const std::string& source) {
+  const bool path_like = name.find('/') != std::string::npos || name.find('\\') != std::string::npos ||
+                         name == "." || name == ".." || name.find("..") == 0;
+  if (name.empty() || path_like) {
+    fail(source, "name", "'" + name + "' must be a plain name (no '/', not starting with '..'): it names the run folder");
+  }
+}
+
 }  // namespace
 
 Scenario parse_scenario(const std::string& content, const std::string& source, const std::string& base_dir) {
@@ -169,6 +211,7 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
               "controller", "faults"},
              source, "");
   s.name = text(t, "name", s.name, source, "");
+  check_name(s.name, source);
   s.plant.name = text(t, "plant", "", source, "");
   if (s.plant.name != "cartpole" && s.plant.name != "ib") {
     fail(source, "plant", "must be \"cartpole\" or \"ib\", got \"" + s.plant.name + "\"");
@@ -187,6 +230,7 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
   if (policy.empty()) fail(source, "policy", "missing: the policy file the controller runs");
   s.policy_path = policy.front() == '/' || base_dir.empty() ? policy : base_dir + "/" + policy;
   s.start_states = read_states(t, source);
+  check_start_states(s, source);
   s.start_from = text(t, "start_from", "", source, "");
   if (!s.start_from.empty() && !s.start_states.empty()) fail(source, "start_from", "give start_states or start_from, not both");
   if (!s.start_from.empty() && s.start_from.front() != '/' && !base_dir.empty()) s.start_from = base_dir + "/" + s.start_from;
@@ -237,8 +281,12 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
+  std::ifstream in;
+  try {
+    in = policy::open_input_file(path);
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError(std::string(e.what()) + " (the scenario file)");
+  }
   std::ostringstream content;
   content << in.rdbuf();
   const auto slash = path.rfind('/');

@@ -32,7 +32,13 @@ enum class Transport { kDefault, kShmOnly, kUdpOnly };
 ParticipantPtr make_participant(int domain_id, const std::string& name,
                                 Transport transport = Transport::kDefault);
 
+// The domain every command and the controller use unless FUZZYRL_DOMAIN, --domain or
+// a config file says otherwise: not 0, ROS 2's default, so that a host running ROS 2
+// does not share its domain with fuzzyrl (90: below 101, so its ports, 7400 + 250 x 90
+// and up, stay under Linux's ephemeral range).
+inline constexpr int kDefaultDomain = 90;
+
 // Domain id from $FUZZYRL_DOMAIN (tests give each process group its own), or `fallback`.
-int domain_from_env(int fallback = 0);
+int domain_from_env(int fallback = kDefaultDomain);
 
 }  // namespace fuzzyrl::dds

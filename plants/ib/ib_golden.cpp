@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 
+#include "rt_controller/policy/input_file.hpp"
+
 namespace fuzzyrl::plants {
 namespace {
 
@@ -117,8 +119,12 @@ bool ib_is_integer_column(const std::string& name) {
 }
 
 IbGoldenFile read_ib_golden(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IbFormatError(path + ": cannot open the file");
+  std::ifstream in;
+  try {
+    in = policy::open_input_file(path);
+  } catch (const std::runtime_error& e) {
+    throw IbFormatError(e.what());
+  }
   std::string line;
   if (!std::getline(in, line)) throw IbFormatError(path + " line 1: the file is empty (no header)");
   const auto header = split_csv_line(strip_cr(line));

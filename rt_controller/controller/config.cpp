@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "rt_controller/controller/policy_msg.hpp"
+#include "rt_controller/policy/input_file.hpp"
 #include "rt_controller/policy/policy.hpp"
 
 namespace fuzzyrl::controller {
@@ -98,8 +99,12 @@ ControllerConfig parse_config(const std::string& text, const std::string& source
 }
 
 ControllerConfig load_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the config file");
+  std::ifstream in;
+  try {
+    in = policy::open_input_file(path);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(std::string(e.what()) + " (the controller config)");
+  }
   std::ostringstream text;
   text << in.rdbuf();
   return parse_config(text.str(), path);

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "idl/dds_participant.hpp"
+
 namespace fuzzyrl::controller {
 
 struct ControllerConfig {
@@ -20,7 +22,7 @@ struct ControllerConfig {
   int watchdog_periods = 50;            // observation older than this many periods: HOLD
   std::vector<double> safe_action;      // one per plant action; empty = all zero
   std::string policy_file;              // initial policy (JSON), optional
-  int domain = 0;                       // DDS domain id
+  int domain = dds::kDefaultDomain;     // DDS domain id
   int history = 0;                      // window depth in steps; 0 = the plant's (IB 30)
   bool publish_every_cycle = false;     // false: one action per new observation
   double bumpless_max_step = 0.0;       // > 0 enables the rate limit after a swap

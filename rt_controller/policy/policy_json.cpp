@@ -1,5 +1,7 @@
 // JSON policy files: strict reading (types, unknown fields, sizes), exact round trip.
 #include "rt_controller/policy/policy_json.hpp"
+#include "rt_controller/policy/bounded_json.hpp"
+#include "rt_controller/policy/input_file.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -133,7 +135,9 @@ Policy parse_policy(std::string_view text, const Limits& limits) {
   }
   json doc;
   try {
-    doc = json::parse(text);
+    doc = parse_bounded_json(text);
+  } catch (const JsonTooDeep& e) {
+    throw ValidationError("", e.what());
   } catch (const json::exception& e) {
     // parse_error (syntax, with line and column) or out_of_range (a number such as
     // 1e999 that overflows a double).
@@ -181,6 +185,12 @@ Policy parse_policy(std::string_view text, const Limits& limits) {
 }
 
 Policy read_policy_file(const std::string& path, const Limits& limits) {
+  std::ifstream in;
+  try {
+    in = open_input_file(path, std::ios::binary);
+  } catch (const std::runtime_error& e) {
+    throw ValidationError("", e.what());
+  }
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) throw ValidationError("", path + ": cannot read: " + ec.message());
@@ -188,8 +198,6 @@ Policy read_policy_file(const std::string& path, const Limits& limits) {
     throw ValidationError("", path + ": file of " + std::to_string(size) + " bytes exceeds the limit of " +
                                   std::to_string(limits.max_file_bytes));
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ValidationError("", path + ": cannot open");
   std::ostringstream text;
   text << in.rdbuf();
   try {
@@ -225,7 +233,7 @@ std::string to_json(const Policy& policy) {
     doc["random_seed"] = policy.random_seed;
   }
   doc["rule_bases"] = std::move(bases);
-  doc["provenance"] = policy.provenance_json.empty() ? ojson::object() : ojson::parse(policy.provenance_json);
+  doc["provenance"] = policy.provenance_json.empty() ? ojson::object() : parse_bounded_json<ojson>(policy.provenance_json);
   return doc.dump(2) + "\n";
 }
 

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rt_controller/policy/compiled_policy.hpp"
+#include "rt_controller/policy/bounded_json.hpp"
 
 namespace fuzzyrl::policy {
 namespace {
@@ -120,7 +121,7 @@ std::string render_json(const Policy& policy, const PlantSpec& spec) {
             {"inputs_used", used_input_names(policy, spec)},
             {"max_lag", compiled.max_lag()},
             {"rule_bases", bases},
-            {"provenance", policy.provenance_json.empty() ? ojson::object() : ojson::parse(policy.provenance_json)}};
+            {"provenance", policy.provenance_json.empty() ? ojson::object() : parse_bounded_json<ojson>(policy.provenance_json)}};
   return doc.dump();
 }
 

@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rt_controller/policy/bounded_json.hpp"
+
 namespace fuzzyrl::policy {
 
 ValidationError::ValidationError(std::string path, std::string reason)
@@ -32,8 +34,14 @@ std::string format_number(double value) {
 
 namespace {
 
-void require_finite(const std::string& path, double value) {
+// Finite and at most limits.max_magnitude in size, so that every step of the
+// evaluation stays finite for any input of at most that size (see Limits).
+void require_finite(const std::string& path, double value, const Limits& limits) {
   if (!std::isfinite(value)) throw ValidationError(path, "must be a finite number, got " + format_number(value));
+  if (std::abs(value) > limits.max_magnitude) {
+    throw ValidationError(path, "magnitude " + format_number(value) + " exceeds " + format_number(limits.max_magnitude) +
+                                    ": the policy could not be evaluated finitely");
+  }
 }
 
 void validate_membership(const Membership& dim, const std::string& path, const PlantSpec& spec,
@@ -41,8 +49,8 @@ void validate_membership(const Membership& dim, const std::string& path, const P
   if (spec.input_index(dim.input) < 0) {
     throw ValidationError(path + ".input", "unknown input '" + dim.input + "' for plant '" + spec.name + "'");
   }
-  require_finite(path + ".center", dim.center);
-  require_finite(path + ".sigma", dim.sigma);
+  require_finite(path + ".center", dim.center, limits);
+  require_finite(path + ".sigma", dim.sigma, limits);
   if (!(dim.sigma >= limits.min_sigma)) {
     throw ValidationError(path + ".sigma", "must be > 0 (at least " + format_number(limits.min_sigma) + "), got " +
                                                format_number(dim.sigma));
@@ -51,7 +59,7 @@ void validate_membership(const Membership& dim, const std::string& path, const P
 
 void validate_rule(const Rule& rule, std::size_t b, std::size_t r, const PlantSpec& spec, const Limits& limits) {
   const std::string path = rule_path(b, r);
-  require_finite(path + ".output", rule.output);
+  require_finite(path + ".output", rule.output, limits);
   if (rule.dims.size() > limits.max_dims_per_rule) {
     throw ValidationError(path + ".dims", std::to_string(rule.dims.size()) + " dimensions exceed the limit of " +
                                               std::to_string(limits.max_dims_per_rule));
@@ -91,7 +99,14 @@ void validate_provenance(const std::string& provenance, const Limits& limits) {
                                             std::to_string(limits.max_provenance_bytes));
   }
   if (provenance.empty()) return;
-  const auto parsed = nlohmann::json::parse(provenance, nullptr, /*allow_exceptions=*/false);
+  nlohmann::json parsed;
+  try {
+    parsed = parse_bounded_json(provenance);
+  } catch (const JsonTooDeep& e) {
+    throw ValidationError("provenance", e.what());
+  } catch (const nlohmann::json::exception&) {
+    throw ValidationError("provenance", "must be a JSON object");
+  }
   if (!parsed.is_object()) throw ValidationError("provenance", "must be a JSON object");
 }
 
@@ -115,7 +130,7 @@ void validate(const Policy& policy, const PlantSpec& spec, const Limits& limits)
   }
   for (std::size_t b = 0; b < policy.rule_bases.size(); ++b) {
     const RuleBase& base = policy.rule_bases[b];
-    require_finite(base_path(b) + ".alpha", base.alpha);
+    require_finite(base_path(b) + ".alpha", base.alpha, limits);
     // An empty rule base has no output at all (0/0): reject rather than invent one.
     if (base.rules.empty()) throw ValidationError(base_path(b) + ".rules", "a rule base needs at least one rule");
     if (base.rules.size() > limits.max_rules_per_base) {

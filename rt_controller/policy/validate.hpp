@@ -1,6 +1,6 @@
 #pragma once
-// Validation of a Policy against its plant before anything runs it: finite numbers,
-// sigma > 0, known input and action names, one rule base per plant action, and size
+// Validation of a Policy against its plant before anything runs it: finite numbers of
+// bounded magnitude, sigma > 0, known input and action names, one rule base per plant action, and size
 // limits so that a hostile file or DDS sample cannot exhaust memory.
 //
 // Thread contract: pure functions of their arguments; any thread may call them. They
@@ -25,6 +25,12 @@ struct Limits {
   std::size_t max_provenance_bytes = 1u << 20;  // serialised provenance object
   // Smallest sigma: below it 1 / (2 sigma^2) loses meaning (a crisp set at best).
   double min_sigma = 1e-9;
+  // Largest magnitude of a centre, sigma, rule output or alpha. With it and min_sigma,
+  // every exponent sum ((x - c)^2 / (2 sigma^2) over up to max_dims_per_rule
+  // dimensions), weighted average and tanh argument is finite for every input of at
+  // most this magnitude (far beyond any plant's range), so a valid policy never
+  // computes NaN: a centre and sigma of 1e308 gave inf * 0.
+  double max_magnitude = 1e100;
 };
 
 // A rejected policy: path() names the field (e.g. "rule_bases[0].rules[2].dims[1].sigma",

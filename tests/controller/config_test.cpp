@@ -54,6 +54,12 @@ trigger = "observation"
   EXPECT_EQ(parse_config("", "t.toml").trigger, "time") << "time-triggered unless asked";
 }
 
+TEST(ControllerConfig, TheDomainDefaultsToTheProjectsNotRos2s) {
+  const ControllerConfig c = parse_config("plant = \"cartpole\"\n", "t.toml");
+  EXPECT_EQ(c.domain, dds::kDefaultDomain);
+  EXPECT_NE(c.domain, 0);
+}
+
 TEST(ControllerConfig, BadFilesNameTheKeyAndReason) {
   EXPECT_NE(error_of("plant = \"pendulum\"").find("t.toml: plant: unknown plant"), std::string::npos);
   EXPECT_NE(error_of("rate_hz = -1").find("rate_hz"), std::string::npos);
@@ -73,6 +79,15 @@ TEST(ControllerConfig, BadFilesNameTheKeyAndReason) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/controller.toml: cannot open"), std::string::npos);
+  }
+  // A directory as the config used to run the controller on the defaults.
+  const std::string dir = testing::TempDir() + "/config_is_a_directory";
+  std::filesystem::create_directories(dir);
+  try {
+    load_config(dir);
+    FAIL() << "a directory was read as a config";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + ": is a directory, not a file"), std::string::npos) << e.what();
   }
 }
 

@@ -88,6 +88,13 @@ TEST(HilScenario, BadInputNamesTheKeyAndTheReason) {
       {m + "steps = 1.5\n", "steps: expected an integer"},
       {m + "period = -1\n", "period: must be"},
       {m + "start_states = [[1, \"x\"]]\n", "start_states[0][1]"},
+      // A start state of 1e308 ran and reported "ok"; a name that is a path put the run
+      // folder outside the runs folder.
+      {m + "start_states = [[1e308, 0, 0, 0]]\n", "start_states[0][0]: 1e+308 is outside theta's range"},
+      {m + "start_states = [[0.1, 0, 0, 99]]\n", "start_states[0][3]: 99 is outside rho_dot's range"},
+      {"plant = \"ib\"\npolicy = \"p\"\nstart_states = [[1e308]]\n", "start_states[0][0]: 1e+308 exceeds"},
+      {m + "name = \"../../escaped\"\n", "name: '../../escaped' must be a plain name"},
+      {m + "name = \"a/b\"\n", "name: 'a/b' must be a plain name"},
       {m + "start_states = [[1]]\nstart_from = \"d.csv:1\"\n", "start_from: give start_states or start_from"},
       {m + "verify_lockstep = true\nmode = \"realtime\"\n", "verify_lockstep: needs"},
       {m + "[controller]\nplant = \"ib\"\n", "controller.plant: is set by the runner"},

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -29,6 +30,24 @@ namespace fdds = eprosima::fastdds::dds;
 
 // A domain of its own, so this test can run beside the integration tests.
 constexpr int kDomain = 201;
+
+// Without FUZZYRL_DOMAIN every command used domain 0, ROS 2's default.
+TEST(Dds, TheDefaultDomainIsNotRos2sAndTheEnvironmentOverridesIt) {
+  const char* saved = std::getenv("FUZZYRL_DOMAIN");
+  const std::string keep = saved != nullptr ? saved : "";
+  ::unsetenv("FUZZYRL_DOMAIN");
+  EXPECT_EQ(domain_from_env(), kDefaultDomain);
+  EXPECT_NE(kDefaultDomain, 0);
+  ::setenv("FUZZYRL_DOMAIN", "17", 1);
+  EXPECT_EQ(domain_from_env(), 17);
+  ::setenv("FUZZYRL_DOMAIN", "999", 1);
+  EXPECT_THROW(domain_from_env(), std::runtime_error);
+  if (saved != nullptr) {
+    ::setenv("FUZZYRL_DOMAIN", keep.c_str(), 1);
+  } else {
+    ::unsetenv("FUZZYRL_DOMAIN");
+  }
+}
 
 TEST(Dds, TopicNamesFollowTheContract) {
   EXPECT_EQ(observation_topic("cartpole"), "fuzzyrl/cartpole/observation");

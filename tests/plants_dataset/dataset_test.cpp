@@ -388,6 +388,24 @@ TEST(PlantsDatasetRead, AcceptsCrLfBlankTrailingLinesAndExtraColumns) {
   EXPECT_EQ(data.at(0, data.column("next_theta")), 0.49);
 }
 
+// A directory read as an empty file ("empty file: expected a header line"), and a
+// byte-order mark made the first column "\xEF\xBB\xBFtraj" ("missing column 'traj'").
+TEST(PlantsDatasetRead, ADirectoryIsNamedAndAByteOrderMarkIsSkipped) {
+  const std::string dir = temp_path("a_directory.csv");
+  std::filesystem::create_directories(dir);
+  try {
+    read_dataset(dir);
+    FAIL() << "a directory was read as a data set";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + ": is a directory, not a file"), std::string::npos) << e.what();
+  }
+  const std::string path = temp_path("bom.csv");
+  write_file(path, "\xEF\xBB\xBF" + std::string(kHeader) + kRow);
+  const Dataset data = read_dataset(path);
+  EXPECT_EQ(data.rows, 1u);
+  EXPECT_EQ(data.column("traj"), 0);
+}
+
 TEST(PlantsDatasetRead, MissingFileNamesThePath) {
   try {
     read_dataset("/nonexistent/dir/data.csv");

@@ -118,6 +118,45 @@ TEST(PolicyCli, BadInputsExitTwoNamingTheProblem) {
   EXPECT_EQ(f.exit_code, 2);
 }
 
+// A provenance nesting 100,000 arrays (200 KB) used to overflow the stack (SIGSEGV)
+// where it was dumped: every command that reads the policy now refuses it.
+TEST(PolicyCli, ADeeplyNestedProvenanceIsRefusedNotACrash) {
+  std::string doc = slurp(policy_file());
+  const auto end = doc.rfind('}');
+  ASSERT_NE(end, std::string::npos);
+  doc = doc.substr(0, end) + R"(, "provenance": {"a": )" + std::string(100000, '[') + std::string(100000, ']') + "}}";
+  const fs::path deep = work_dir() / "deep.json";
+  std::ofstream(deep) << doc;
+  // validate reports an invalid policy (exit 1, on stdout); the others refuse their input (exit 2).
+  for (const char* cmd : {"policy validate ", "policy show ", "policy export --format fcl "}) {
+    const Result r = run(cmd + deep.string());
+    EXPECT_EQ(r.exit_code, std::string(cmd) == "policy validate " ? 1 : 2) << cmd << r.err;
+    EXPECT_NE((r.out + r.err).find("nests deeper than 64 levels"), std::string::npos) << cmd << r.out << r.err;
+  }
+}
+
+// Unsigned options used to wrap a negative value (`--iterations -1` ran for ever,
+// `--particles -5` died in std::vector); unbounded ones now have upper bounds.
+TEST(PolicyCli, NegativeAndUnboundedNumbersAreRefusedByName) {
+  const struct {
+    std::string args;
+    const char* option;
+    const char* reason;
+  } cases[] = {
+      {"fpsrl --plant cartpole --model m.json --rules 2 --out p.json --iterations -1", "--iterations", "must not be negative"},
+      {"fpsrl --plant cartpole --model m.json --rules 2 --out p.json --seed -1", "--seed", "must not be negative"},
+      {"fpsrl --plant cartpole --model m.json --rules 2 --out p.json --particles -5", "--particles", "must not be negative"},
+      {"fpsrl --plant cartpole --model m.json --rules 2 --out p.json --threads 100000", "--threads", "not in range 0 to 1024"},
+      {"policy export --format fcl --fcl-points 10000000 " + policy_file(), "--fcl-points", "not in range 3 to 100000"},
+  };
+  for (const auto& c : cases) {
+    const Result r = run(c.args);
+    EXPECT_NE(r.exit_code, 0) << c.args;
+    EXPECT_NE(r.err.find(c.option), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find(c.reason), std::string::npos) << c.args << ": " << r.err;
+  }
+}
+
 TEST(PolicyCli, ExportWritesFclAndFll) {
   const Result fcl = run("policy export --format fcl " + policy_file());
   ASSERT_EQ(fcl.exit_code, 0) << fcl.err;

@@ -10,6 +10,7 @@
 
 #include "rt_controller/policy/policy_json.hpp"
 #include "rt_controller/policy/random_policy.hpp"
+#include "rt_controller/policy/validate.hpp"
 
 namespace fuzzyrl::policy {
 namespace {
@@ -52,13 +53,30 @@ TEST(PolicyJson, RoundTripIsBitExact) {
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     Policy policy = random_policy(ib_spec(), seed, options);
     policy.rule_bases[0].rules[0].dims[0].center = 5e-324;  // the smallest subnormal
-    policy.rule_bases[0].rules[0].dims[0].sigma = 1.7976931348623157e308;
+    policy.rule_bases[0].rules[0].dims[0].sigma = 9.999999999999999e99;  // just under Limits::max_magnitude
     policy.version = UINT64_MAX;
     const std::string text = to_json(policy);
     const Policy back = parse_policy(text);
     expect_same(policy, back);
     EXPECT_EQ(to_json(back), text);
   }
+}
+
+TEST(PolicyJson, NestingIsBoundedWhereAProvenanceArrivesAsText) {
+  Policy policy = random_policy(ib_spec(), 3, {});
+  std::string deep = "{\"a\": ";
+  for (int i = 0; i < 70; ++i) deep += "[";
+  for (int i = 0; i < 70; ++i) deep += "]";
+  policy.provenance_json = deep + "}";
+  try {
+    validate(policy, ib_spec());
+    FAIL() << "a provenance nesting 71 levels passed";
+  } catch (const ValidationError& e) {
+    EXPECT_NE(std::string(e.what()).find("provenance"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nests deeper than 64 levels"), std::string::npos) << e.what();
+  }
+  policy.provenance_json = R"({"method": "fpsrl", "a": [[[[1]]]]})";
+  EXPECT_NO_THROW(validate(policy, ib_spec()));
 }
 
 TEST(PolicyJson, FileRoundTripKeepsProvenance) {
@@ -171,8 +189,8 @@ INSTANTIATE_TEST_SUITE_P(
                   return dims;
                 }())),
                 "rule_bases[0].rules[0].dims", "181 entries exceed the limit of 180"},
-        BadFile{"deep nesting", std::string(200000, '[') + std::string(200000, ']'), "(document)",
-                "expected an object, got array"},
+        BadFile{"deep nesting", std::string(200000, '[') + std::string(200000, ']'), "",
+                "JSON nests deeper than 64 levels"},
         BadFile{"huge document", std::string(9u << 20, ' ') + "{}", "", "exceeds the limit"},
         BadFile{"provenance array", doc_with_rule(kGoodRule).substr(0, doc_with_rule(kGoodRule).size() - 1) +
                                         R"(, "provenance": [1]})",
@@ -208,6 +226,20 @@ TEST(PolicyJson, FileErrorsNameTheFile) {
   small.max_file_bytes = 10;
   EXPECT_THROW(read_policy_file(bad, small), ValidationError);
   std::filesystem::remove(bad);
+  // A byte-order mark (some editors write one) is skipped; a directory is named.
+  const std::string bom = temp_path("bom.json");
+  std::ofstream(bom) << "\xEF\xBB\xBF" << doc_with_rule(kGoodRule);
+  EXPECT_NO_THROW(read_policy_file(bom));
+  std::filesystem::remove(bom);
+  const std::string dir = temp_path("policy_dir.json");
+  std::filesystem::create_directories(dir);
+  try {
+    read_policy_file(dir);
+    FAIL() << "a directory was read as a policy";
+  } catch (const ValidationError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory, not a file"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(dir);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <new>
@@ -583,6 +584,41 @@ TEST(Fitness, RealCartpoleMatchesThePlantLibrary) {
   }
   EXPECT_DOUBLE_EQ(r[1].fitness, total / 100);
   EXPECT_DOUBLE_EQ(r[1].success_rate, success / 100.0);
+}
+
+// A policy whose action is not finite used to score F = 0 with 100 % success on the
+// real cart-pole (the plant refused every step, the engine counted reward 0 and the
+// zeroed observation as the goal). Validation no longer lets such a policy through, so
+// the policy here is one that validated, with its alpha made NaN in its compiled bytes.
+TEST(Fitness, ANonFiniteActionIsAFailureNeverASuccess) {
+  const policy::PlantSpec& spec = policy::cartpole_spec();
+  policy::Policy p;
+  p.plant = "cartpole";
+  p.rule_bases.push_back(policy::RuleBase{"force", 0.123456789, {policy::Rule{{}, 0.5}}});
+  std::vector<unsigned char> bytes;
+  policy::CompiledPolicy::compile(p, spec).append_bytes(bytes);
+  const double alpha = 0.123456789;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto at = std::search(bytes.begin(), bytes.end(), reinterpret_cast<const unsigned char*>(&alpha),
+                        reinterpret_cast<const unsigned char*>(&alpha) + sizeof alpha);
+  ASSERT_NE(at, bytes.end());
+  std::memcpy(&*at, &nan, sizeof nan);
+  const unsigned char* cursor = bytes.data();
+  const policy::CompiledPolicy broken = policy::CompiledPolicy::from_bytes(&cursor, bytes.data() + bytes.size());
+  double action = 0;
+  broken.evaluate(std::vector<double>(4, 0.0), std::span<double>(&action, 1));
+  ASSERT_TRUE(std::isnan(action));
+
+  FitnessSetup setup = cart_setup(1, 30);
+  setup.real = true;
+  auto engine = make_fitness_engine(setup);
+  const policy::CompiledPolicy* ptr = &broken;
+  FitnessResult r;
+  engine->evaluate(std::span<const policy::CompiledPolicy* const>(&ptr, 1), std::span<FitnessResult>(&r, 1));
+  double worst = 0, disc = 1;
+  for (int t = 0; t < 30; ++t, disc *= 0.994) worst -= disc;
+  EXPECT_DOUBLE_EQ(r.fitness, worst) << "every step pays the worst reward";
+  EXPECT_EQ(r.success_rate, 0.0);
 }
 
 TEST(Fitness, IbModelAndRealEnginesRun) {

@@ -75,6 +75,23 @@ TEST(FpsrlTest, ObservedRangesMapLaggedInputsToTheirColumn) {
   EXPECT_THROW(observed_input_ranges(data, policy::ib_spec()), std::invalid_argument);
 }
 
+// One cell of 1e308 made the search's bounds so wide that FPSRL produced a policy that
+// computed NaN; such a data set is now refused, naming the column and the row.
+TEST(FpsrlTest, AValueNoPolicyCanBeCentredOnIsRefused) {
+  plants::Dataset data;
+  data.plant = "cartpole";
+  data.columns = {"traj", "step", "theta", "theta_dot", "rho", "rho_dot"};
+  data.rows = 2;
+  data.values = {0, 0, 0.1, 0.2, 0.3, 0.4,  //
+                 0, 1, 0.1, 1e308, 0.3, 0.4};
+  try {
+    observed_input_ranges(data, policy::cartpole_spec());
+    FAIL() << "a data set holding 1e308 gave ranges";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("column 'theta_dot' holds 1e+308 in data row 2"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FpsrlTest, FeatureListsRoundTripAndBadFilesAreRefused) {
   const std::string dir = FUZZYRL_BINARY_DIR;
   const FeatureLists lists{"ib", {{"f@0", "v@7"}, {"c@0", "p"}, {"h@4", "h@10"}}};

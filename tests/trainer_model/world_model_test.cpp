@@ -1,5 +1,6 @@
 // World models: training on tiny data sets, exact IB rules, model files, bad input.
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -163,6 +164,27 @@ TEST(WorldModel, BadModelFilesAreRefusedWithAReason) {
   g["networks"].erase("goal");
   EXPECT_NE(error_of([&] { parse_world_model(g.dump(), "m.json"); }).find("networks.goal: missing"), std::string::npos);
   EXPECT_NE(error_of([] { load_world_model("/nonexistent/m.json"); }).find("cannot open"), std::string::npos);
+  // format_version was read through get<int>(): 4294967297 passed as 1.
+  nlohmann::json v = nlohmann::json::parse(text);
+  v["format_version"] = 4294967297ULL;
+  EXPECT_NE(error_of([&] { parse_world_model(v.dump(), "m.json"); }).find("format_version 4294967297 is not supported"),
+            std::string::npos);
+  // A short in_mean was reported as a wrong in_scale.
+  nlohmann::json s = nlohmann::json::parse(text);
+  s["networks"]["goal"]["in_mean"].erase(0);
+  const std::string short_mean = error_of([&] { parse_world_model(s.dump(), "m.json"); });
+  EXPECT_NE(short_mean.find("in_mean"), std::string::npos) << short_mean;
+  EXPECT_EQ(short_mean.find("in_scale"), std::string::npos) << short_mean;
+  // A byte-order mark is skipped; a directory is named as one.
+  EXPECT_NO_THROW(parse_world_model("\xEF\xBB\xBF" + text, "m.json"));
+  const std::string dir = testing::TempDir() + "/model_is_a_directory.json";
+  std::filesystem::create_directories(dir);
+  EXPECT_NE(error_of([&] { load_world_model(dir); }).find("is a directory, not a file"), std::string::npos);
+  // A training record nesting 200,000 levels overflowed the stack where it was copied.
+  std::string deep = text;
+  deep.insert(deep.rfind('}'), R"(, "deep": )" + std::string(200000, '[') + std::string(200000, ']'));
+  EXPECT_NE(error_of([&] { parse_world_model(deep, "m.json"); }).find("m.json: JSON nests deeper than 64 levels"),
+            std::string::npos);
 }
 
 TEST(WorldModel, CartpoleRewardModesAndSupport) {

@@ -705,12 +705,12 @@ const Registrar kRegistrar{"bench controller", [](CLI::App& app) {
   CLI::App* bench = bench_group(app);
   auto* cmd = bench->add_subcommand("controller", "Real-time controller vs bare loop and raw DDS ping-pong, hot swap");
   auto o = std::make_shared<Options>();
-  o->domain = dds::domain_from_env(90);
+  o->domain = dds::domain_from_env();
   cmd->add_option("--rate", o->rate_hz, "controller rate in Hz (default 1000)");
   cmd->add_option("--seconds", o->seconds, "seconds per measured phase (default 5)");
   cmd->add_option("--transport", o->transport, "shm, udp or both (default both)");
   cmd->add_option("--tuning", o->tuning, "normal, rt (SCHED_FIFO + pinning) or both (default both)");
-  cmd->add_option("--domain", o->domain, "DDS domain id (default $FUZZYRL_DOMAIN or 90)");
+  cmd->add_option("--domain", o->domain, "DDS domain id (default: FUZZYRL_DOMAIN or 90)");
   cmd->add_option("--plant-lead-us", o->plant_lead_us,
                   "plant publishes this long before each controller deadline (default 250); < 0: free phase");
   cmd->add_option("--repeats", o->repeats, "repeats of every phase, interleaved; targets use medians (default 5)");

@@ -491,7 +491,7 @@ void run_demo(const DemoOptions& o) {
     if (ib && o.goal_shaping > 0) throw UserError("--goal-shaping: the IB has no pole to raise (cart-pole only)");
     plan.goal_shaping = o.goal_shaping;
   }
-  const int domain = o.domain >= 0 ? o.domain : dds::domain_from_env(0);
+  const int domain = o.domain >= 0 ? o.domain : dds::domain_from_env();
   const fs::path bin = fs::read_symlink("/proc/self/exe").parent_path();
   const fs::path controller_exe = bin / "fuzzyrl-controller";
   const fs::path self_exe = bin / "fuzzyrl";
@@ -896,7 +896,7 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--quick", o->quick, "a much smaller run (the test suite's)");
   cmd->add_option("--run-dir", o->run_dir, "run folder (default runs/demo-<plant>-<time>)");
-  cmd->add_option("--domain", o->domain, "DDS domain id (default: FUZZYRL_DOMAIN or 0)");
+  cmd->add_option("--domain", o->domain, "DDS domain id (default: FUZZYRL_DOMAIN or 90)");
   cmd->add_option("--seed", o->seed, "master seed")->capture_default_str();
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
   cmd->add_option("--aggregate-every", o->aggregate_every,

@@ -42,7 +42,7 @@ void run(const HilRunOptions& o) {
   hil::RunOptions options;
   options.out_dir = o.out.empty() ? default_out(scenario.name) : o.out;
   try {
-    options.domain = o.domain >= 0 ? o.domain : dds::domain_from_env(0);
+    options.domain = o.domain >= 0 ? o.domain : dds::domain_from_env();
   } catch (const std::runtime_error& e) {
     throw UserError(e.what());
   }
@@ -91,7 +91,7 @@ const Registrar kRegistrar{"hil~run", [](CLI::App& app) {
   auto o = std::make_shared<HilRunOptions>();
   cmd->add_option("scenario", o->scenario, "scenario file (TOML, see hil/scenarios/)")->required();
   cmd->add_option("--out", o->out, "run folder (default runs/hil/<name>-<time>)");
-  cmd->add_option("--domain", o->domain, "DDS domain (default $FUZZYRL_DOMAIN or 0)");
+  cmd->add_option("--domain", o->domain, "DDS domain (default: FUZZYRL_DOMAIN or 90)");
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
   cmd->add_flag("--json", o->json, "Print the report as one JSON object");
   cmd->callback([o] { run(*o); });

@@ -82,7 +82,7 @@ hil::PlantNodeConfig to_config(const PlantRunOptions& o) {
   c.steps = o.steps;
   c.episodes = o.episodes;
   c.duration_s = o.duration;
-  c.domain = o.domain >= 0 ? o.domain : dds::domain_from_env(0);
+  c.domain = o.domain >= 0 ? o.domain : dds::domain_from_env();
   c.record_path = o.record;
   c.discovery_timeout_s = o.discovery_timeout;
   c.action_timeout_s = o.action_timeout;
@@ -181,7 +181,7 @@ const Registrar kRegistrar{"plant~run", [](CLI::App& app) {
   cmd->add_option("--steps", o->steps, "steps per episode");
   cmd->add_option("--episodes", o->episodes, "episodes");
   cmd->add_option("--duration", o->duration, "stop after S seconds of wall time (0: no limit)");
-  cmd->add_option("--domain", o->domain, "DDS domain (default $FUZZYRL_DOMAIN or 0)");
+  cmd->add_option("--domain", o->domain, "DDS domain (default: FUZZYRL_DOMAIN or 90)");
   cmd->add_option("--record", o->record, "write the recording CSV here");
   cmd->add_option("--setpoint", o->setpoint, "IB setpoint p");
   cmd->add_flag("--nonstationary", o->nonstationary, "IB: drifting setpoint");

@@ -112,7 +112,8 @@ void add_export(CLI::App& parent) {
   cmd->add_option("file", *file, "Policy file (JSON)")->required();
   cmd->add_option("--format", *format, "fll or fcl")->required();
   cmd->add_option("--out", *out, "Output file (default: stdout)");
-  cmd->add_option("--fcl-points", options->fcl_points, "FCL: points per sampled Gaussian (default 201)");
+  cmd->add_option("--fcl-points", options->fcl_points, "FCL: points per sampled Gaussian (default 201)")
+      ->check(CLI::Range(3, 100000));
   cmd->add_option("--range-sigmas", options->range_sigmas, "Input ranges: centres +- this many sigma (default 4)");
   cmd->add_flag("--exact-weights", *exact,
                 "Give every rule the weight 2^900 (cancels in the average) so fuzzylite keeps rules "

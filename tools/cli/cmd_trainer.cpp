@@ -38,7 +38,7 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
                   "the recording's policy: uniform (uniformly random actions) or lattice (a fuzzy lattice of random levels)")
       ->capture_default_str();
   cmd->add_option("--run-dir", c.run_dir, "run folder (data, models, policies, log)")->capture_default_str();
-  cmd->add_option("--domain", o->domain, "DDS domain id (default: FUZZYRL_DOMAIN or 0)");
+  cmd->add_option("--domain", o->domain, "DDS domain id (default: FUZZYRL_DOMAIN or 90)");
   cmd->add_option("--margin", c.margin, "publish when model fitness beats the active policy's by more than this")->capture_default_str();
   cmd->add_option("--seed", c.seed, "master seed")->capture_default_str();
   cmd->add_option("--rules", c.rules, "FPSRL rules")->capture_default_str();
@@ -114,7 +114,7 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
   cmd->add_flag("--json", o->json, "Print the summary as one JSON object");
   cmd->callback([o] {
     auto cfg = o->config;
-    cfg.domain = o->domain >= 0 ? o->domain : dds::domain_from_env(0);
+    cfg.domain = o->domain >= 0 ? o->domain : dds::domain_from_env();
     cfg.publish = !o->offline;
     struct sigaction sa {};
     sa.sa_handler = on_signal;

@@ -39,6 +39,30 @@ CLI::App* bench_group(CLI::App& app) {
 }
 int exit_code() { return exit_code_storage(); }
 
+namespace {
+
+// Ranges every command shares. CLI11 reads "-1" into an unsigned option as 2^64 - 1
+// (`--iterations -1` ran for ever, `--seed -1` became 18446744073709551615), so every
+// unsigned option refuses a sign; `--threads` has an upper bound everywhere.
+void guard_options(CLI::App& app) {
+  for (CLI::Option* opt : app.get_options()) {
+    if (opt->get_type_name().rfind("UINT", 0) == 0) {
+      opt->check(CLI::Validator(
+          [](std::string& value) {
+            const auto first = value.find_first_not_of(" \t");
+            return first != std::string::npos && value[first] == '-'
+                       ? std::string("must not be negative, got ") + value
+                       : std::string();
+          },
+          "", ""));
+    }
+    if (opt->get_name() == "--threads") opt->check(CLI::Range(0, 1024));
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) guard_options(*sub);
+}
+
+}  // namespace
+
 }  // namespace fuzzyrl::cli
 
 namespace {
@@ -73,6 +97,7 @@ int main(int argc, char** argv) {
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [name, setup] : commands) setup(app);
+  guard_options(app);
 
   try {
     app.parse(argc, argv);

@@ -507,6 +507,22 @@ class RealEngine final : public FitnessEngine {
     for (int t = 0; t < r_.horizon; ++t) {
       pol.evaluate(w.inputs, w.action);
       const plants::StepResult res = plant_->step(*w.state, w.action, w.obs);
+      if (res.status != plants::StepStatus::kOk) {
+        // An action the plant refuses (not finite): the rollout fails. The cart-pole
+        // pays its worst reward, -1 (and the full shaping weight), at every step left;
+        // the IB's costs have no worst, so it scores -inf. Never a success.
+        if (ib_) {
+          ret = -std::numeric_limits<double>::infinity();
+        } else {
+          for (int k = t; k < r_.horizon; ++k) {
+            ret -= discount;
+            shaping += discount * r_.goal_shaping;
+            discount *= r_.gamma;
+          }
+        }
+        success = 0;
+        return;
+      }
       ret += discount * res.reward;
       // Cart-pole observation: theta, theta_dot, rho, rho_dot.
       if (r_.goal_shaping > 0 && res.reward < 0) shaping += discount * r_.goal_shaping * tip_cost(w.obs[0], w.obs[2]);

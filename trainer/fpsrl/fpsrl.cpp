@@ -2,9 +2,12 @@
 #include "trainer/fpsrl/fpsrl.hpp"
 
 #include "plants/plant.hpp"
+#include "rt_controller/policy/bounded_json.hpp"
+#include "rt_controller/policy/validate.hpp"
 #include "trainer/model/world_model.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -46,8 +49,16 @@ std::vector<ValueRange> observed_input_ranges(const plants::Dataset& data, const
     const int col = data.column(obs);
     if (col < 0) throw std::invalid_argument("data set has no column '" + obs + "' (needed for input '" + input + "')");
     ValueRange r{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    // Centres and widths come from these ranges, and a policy's numbers are bounded
+    // (policy::Limits::max_magnitude): a value beyond this leaves no valid policy.
+    const double limit = policy::Limits{}.max_magnitude * 1e-6;
     for (std::size_t row = 0; row < data.rows; ++row) {
       const double v = data.at(row, col);
+      if (std::abs(v) > limit) {
+        throw std::invalid_argument("data set column '" + obs + "' holds " + policy::format_number(v) + " in data row " +
+                                    std::to_string(row + 1) + ", beyond " + policy::format_number(limit) +
+                                    ": no policy can be centred there (a corrupt data set?)");
+      }
       r.low = std::min(r.low, v);
       r.high = std::max(r.high, v);
     }
@@ -63,7 +74,9 @@ FeatureLists read_feature_lists(const std::string& path) {
   text << in.rdbuf();
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text.str());
+    j = policy::parse_bounded_json(text.str());
+  } catch (const policy::JsonTooDeep& e) {
+    throw std::runtime_error(path + ": " + e.what());
   } catch (const nlohmann::json::parse_error& e) {
     throw std::runtime_error(path + ": not JSON: " + e.what());
   }

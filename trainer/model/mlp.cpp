@@ -380,13 +380,21 @@ Network network_from_json(const nlohmann::json& j, const std::string& where) {
   } else {
     bad(where, "output", "must be \"linear\" or \"logistic\"");
   }
-  net.in_mean = floats_from_json(field(j, "in_mean", where, ""), -1, where, "in_mean");
-  net.in_scale = floats_from_json(field(j, "in_scale", where, ""), net.in_mean.size(), where, "in_scale");
-  net.out_mean = floats_from_json(field(j, "out_mean", where, ""), -1, where, "out_mean");
-  net.out_scale = floats_from_json(field(j, "out_scale", where, ""), net.out_mean.size(), where, "out_scale");
-  if ((net.in_scale.array() == 0.0F).any() || (net.out_scale.array() == 0.0F).any()) bad(where, "in_scale/out_scale", "zero scale");
   const nlohmann::json& layers = field(j, "layers", where, "");
   if (!layers.is_array() || layers.empty()) bad(where, "layers", "must be a non-empty array");
+  // The layers fix the input and output widths, so a short in_mean or out_mean is named
+  // itself (read first, a short in_mean made in_scale look wrong).
+  auto width = [&](const nlohmann::json& layer, const char* key) -> Eigen::Index {
+    const nlohmann::json* v = layer.is_object() && layer.contains(key) ? &layer.at(key) : nullptr;
+    return v != nullptr && v->is_number_integer() ? v->get<Eigen::Index>() : -1;
+  };
+  const Eigen::Index inputs = width(layers.front(), "cols");
+  const Eigen::Index outputs = width(layers.back(), "rows");
+  net.in_mean = floats_from_json(field(j, "in_mean", where, ""), inputs, where, "in_mean");
+  net.in_scale = floats_from_json(field(j, "in_scale", where, ""), net.in_mean.size(), where, "in_scale");
+  net.out_mean = floats_from_json(field(j, "out_mean", where, ""), outputs, where, "out_mean");
+  net.out_scale = floats_from_json(field(j, "out_scale", where, ""), net.out_mean.size(), where, "out_scale");
+  if ((net.in_scale.array() == 0.0F).any() || (net.out_scale.array() == 0.0F).any()) bad(where, "in_scale/out_scale", "zero scale");
   Eigen::Index prev = net.in_mean.size();
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const std::string path = "layers[" + std::to_string(l) + "].";

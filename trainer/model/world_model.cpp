@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "rt_controller/policy/bounded_json.hpp"
+#include "rt_controller/policy/input_file.hpp"
 #include "trainer/model/ib_model.hpp"
 #include "trainer/model/simd.hpp"
 #include "trainer/model/tile_mlp.hpp"
@@ -691,7 +693,9 @@ std::unique_ptr<WorldModel> parse_world_model(const std::string& text, const std
                                               const std::string& expected_plant) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
+    j = policy::parse_bounded_json(text);
+  } catch (const policy::JsonTooDeep& e) {
+    throw std::runtime_error(where + ": " + e.what());
   } catch (const nlohmann::json::parse_error& e) {
     throw std::runtime_error(where + ": not a complete JSON document (truncated?): " + e.what());
   }
@@ -702,8 +706,9 @@ std::unique_ptr<WorldModel> parse_world_model(const std::string& text, const std
   if (!j.contains("format_version") || !j["format_version"].is_number_integer()) {
     throw std::runtime_error(where + ": format_version: missing or not an integer");
   }
-  if (j["format_version"].get<int>() != kModelFormatVersion) {
-    throw std::runtime_error(where + ": format_version " + std::to_string(j["format_version"].get<int>()) +
+  // Compared as JSON numbers: get<int>() read 4294967297 as 1.
+  if (j["format_version"] != kModelFormatVersion) {
+    throw std::runtime_error(where + ": format_version " + j["format_version"].dump() +
                              " is not supported (this build reads version " + std::to_string(kModelFormatVersion) + ")");
   }
   if (!j.contains("plant") || !j["plant"].is_string()) throw std::runtime_error(where + ": plant: missing");
@@ -804,8 +809,7 @@ std::unique_ptr<WorldModel> with_cartpole_reward(const WorldModel& model, Cartpo
 }
 
 std::unique_ptr<WorldModel> load_world_model(const std::string& path, const std::string& expected_plant) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open model file");
+  std::ifstream in = policy::open_input_file(path, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_world_model(ss.str(), path, expected_plant);
