@@ -52,6 +52,7 @@
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/policy.hpp"
 #include "rt_controller/policy/policy_json.hpp"
+#include "tools/cli/child_process.hpp"
 #include "tools/cli/command.hpp"
 #include "trainer/fitness/fitness.hpp"
 #include "trainer/node/live_tracker.hpp"
@@ -262,65 +263,6 @@ nlohmann::json real_test_figures(const DemoPlan& plan, bool ib, const fs::path& 
   } catch (const std::exception& e) {
     return {{"error", e.what()}};
   }
-}
-
-// A child process with its output in files; killed when the demo dies.
-struct Child {
-  std::string name;
-  pid_t pid = -1;
-  int status = 0;
-  bool exited = false;
-
-  bool alive() {
-    if (pid <= 0 || exited) return false;
-    int st = 0;
-    const pid_t r = waitpid(pid, &st, WNOHANG);
-    if (r == pid) {
-      exited = true;
-      status = st;
-      return false;
-    }
-    return true;
-  }
-  int exit_code() const { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0); }
-  // SIGTERM, then SIGKILL after `grace_s`.
-  void stop(double grace_s) {
-    if (!alive()) return;
-    kill(pid, SIGTERM);
-    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(grace_s));
-    while (alive() && Clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (alive()) {
-      kill(pid, SIGKILL);
-      while (alive()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  }
-};
-
-Child spawn(const std::string& name, const std::vector<std::string>& argv, const fs::path& out, const fs::path& err) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed for " + name);
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(127);
-    const int fo = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int fe = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fo >= 0) dup2(fo, 1);
-    if (fe >= 0) dup2(fe, 2);
-    const int devnull = open("/dev/null", O_RDONLY);
-    if (devnull >= 0) dup2(devnull, 0);
-    // Signals the demo blocks or ignores must not stay blocked in the child.
-    sigset_t none;
-    sigemptyset(&none);
-    sigprocmask(SIG_SETMASK, &none, nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  std::fprintf(stderr, "demo: started %s (pid %d): %s\n", name.c_str(), pid, argv[0].c_str());
-  return Child{name, pid};
 }
 
 // Reads complete new lines of a growing file.
@@ -547,7 +489,7 @@ void run_demo(const DemoOptions& o) {
   if (ib) {
     std::fprintf(stderr, "demo [%5.1fs] phase: generating the IB data set (%d setpoints x %d trajectories x %d steps)\n",
                  elapsed(), 10, plan.data_per_setpoint, plan.data_steps);
-    Child gen = spawn("dataset",
+    Child gen = spawn("demo", "dataset",
                       {self_exe.string(), "dataset", "--plant", "ib", "--out", ib_data.string(), "--seed",
                        std::to_string(o.seed), "--trajectories", std::to_string(10 * plan.data_per_setpoint), "--per-setpoint",
                        std::to_string(plan.data_per_setpoint), "--steps",
@@ -564,11 +506,11 @@ void run_demo(const DemoOptions& o) {
 
   // The demo stops both itself; these bounds only matter if it cannot.
   const double plant_duration = plan.deadline_s + 30;
-  children.push_back(spawn("controller",
+  children.push_back(spawn("demo", "controller",
                            {controller_exe.string(), "--config", config.string(), "--domain", dom, "--seconds",
                             std::to_string(static_cast<int>(plan.deadline_s + 40))},
                            run / "controller.out", run / "controller.log"));
-  children.push_back(spawn("plant",
+  children.push_back(spawn("demo", "plant",
                            {self_exe.string(), "plant", "run", "--plant", o.plant, "--mode", "realtime", "--steps",
                             std::to_string(plan.episode_steps), "--episodes", "1000000", "--duration",
                             std::to_string(plant_duration), "--period", std::to_string(period), "--seed",
@@ -599,7 +541,7 @@ void run_demo(const DemoOptions& o) {
     targs.insert(targs.end(), {"--model-epochs", std::to_string(plan.model_epochs), "--model-patience",
                                std::to_string(plan.model_patience)});
   }
-  children.push_back(spawn("trainer", targs, run / "trainer.json", run / "trainer.log"));
+  children.push_back(spawn("demo", "trainer", targs, run / "trainer.json", run / "trainer.log"));
   Child& controller = children[0];
   Child& plant = children[1];
   Child& trainer = children[2];
