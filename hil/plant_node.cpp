@@ -14,7 +14,6 @@
 
 #include "hil/dds_endpoints.hpp"
 #include "hil/recorder.hpp"
-#include "hil/stats.hpp"
 #include "idl/plant_ids.hpp"
 #include "idl/topics.hpp"
 
@@ -248,7 +247,7 @@ class PlantNode {
       if (w != Wake::kReady) return w;
       const std::int64_t now = monotonic_ns();
       const double late_us = static_cast<double>(now - tick) / 1e3;
-      sum_.late_us.push_back(late_us);
+      sum_.late_ns.add(now - tick);
       do_step(fresh_, late_us);
       if (!fresh_) ++sum_.stale_steps;
       fresh_ = false;
@@ -339,7 +338,7 @@ class PlantNode {
       if (sum_.first_action_ns == 0) sum_.first_action_ns = arrival;
       if (a.hold()) ++sum_.hold_actions;
       const double e2e = static_cast<double>(arrival - a.obs_stamp_ns()) / 1e3;
-      sum_.e2e_us.push_back(e2e);
+      sum_.e2e_ns.add(arrival - a.obs_stamp_ns());
       if (recorder_) {
         RecordRow r;
         r.kind = "act";
@@ -536,11 +535,12 @@ PlantNodeSummary run_plant_node(const PlantNodeConfig& config) {
 }
 
 nlohmann::json PlantNodeSummary::to_json() const {
-  auto pct = [](const std::vector<double>& v) {
-    const Percentiles p = percentiles(v);
-    auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
-    return nlohmann::json{{"count", p.count}, {"p50", num(p.p50)}, {"p99", num(p.p99)}, {"p999", num(p.p999)},
-                          {"max", num(p.max)}};
+  auto pct = [](const controller::Histogram& h) {
+    auto us = [&](std::uint64_t ns) {
+      return h.count() == 0 ? nlohmann::json(nullptr) : nlohmann::json(static_cast<double>(ns) / 1e3);
+    };
+    return nlohmann::json{{"count", h.count()}, {"p50", us(h.quantile(0.5))}, {"p99", us(h.quantile(0.99))},
+                          {"p999", us(h.quantile(0.999))}, {"max", us(h.max())}};
   };
   nlohmann::json eps = nlohmann::json::array();
   for (const auto& e : episodes) {
@@ -568,8 +568,8 @@ nlohmann::json PlantNodeSummary::to_json() const {
        {{"submitted", faults.submitted}, {"released", faults.released}, {"dropped", faults.dropped},
         {"duplicated", faults.duplicated}, {"reordered", faults.reordered}, {"nan", faults.nan},
         {"stuck", faults.stuck}, {"delayed", faults.delayed}}},
-      {"e2e_us", pct(e2e_us)},
-      {"late_us", pct(late_us)},
+      {"e2e_us", pct(e2e_ns)},
+      {"late_us", pct(late_ns)},
       {"start_ns", start_ns},
       {"participant_ms", rel_ms(participant_ns)},
       {"matched_ms", rel_ms(matched_ns)},

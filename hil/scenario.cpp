@@ -139,6 +139,13 @@ std::vector<std::vector<double>> read_states(const toml::table& t, const std::st
   if (n == nullptr) return out;
   const toml::array* arr = n->as_array();
   if (arr == nullptr) fail(source, "start_states", "expected an array of arrays of numbers");
+  // Each state goes to the plant node as one command-line argument: 100,000 of them
+  // exceeded the kernel's argument space (E2BIG) and the run failed with an empty log.
+  constexpr std::size_t kMaxStartStates = 1000;
+  if (arr->size() > kMaxStartStates) {
+    fail(source, "start_states", std::to_string(arr->size()) + " states exceed the limit of " +
+                                     std::to_string(kMaxStartStates) + " (they are cycled per episode; split a longer list over several scenarios)");
+  }
   for (std::size_t i = 0; i < arr->size(); ++i) {
     const toml::array* row = (*arr)[i].as_array();
     const std::string key = "start_states[" + std::to_string(i) + "]";

@@ -94,6 +94,12 @@ TEST(HilScenario, BadInputNamesTheKeyAndTheReason) {
       {m + "start_states = [[0.1, 0, 0, 99]]\n", "start_states[0][3]: 99 is outside rho_dot's range"},
       {"plant = \"ib\"\npolicy = \"p\"\nstart_states = [[1e308]]\n", "start_states[0][0]: 1e+308 exceeds"},
       {m + "name = \"../../escaped\"\n", "name: '../../escaped' must be a plain name"},
+      {[&] {
+         std::string many = m + "start_states = [";
+         for (int i = 0; i < 1001; ++i) many += "[0.1, 0, 0, 0],";
+         return many + "]\n";
+       }(),
+       "start_states: 1001 states exceed the limit of 1000"},
       {m + "name = \"a/b\"\n", "name: 'a/b' must be a plain name"},
       {m + "start_states = [[1]]\nstart_from = \"d.csv:1\"\n", "start_from: give start_states or start_from"},
       {m + "verify_lockstep = true\nmode = \"realtime\"\n", "verify_lockstep: needs"},

@@ -619,6 +619,15 @@ TEST(Fitness, ANonFiniteActionIsAFailureNeverASuccess) {
   for (int t = 0; t < 30; ++t, disc *= 0.994) worst -= disc;
   EXPECT_DOUBLE_EQ(r.fitness, worst) << "every step pays the worst reward";
   EXPECT_EQ(r.success_rate, 0.0);
+  // The model engine: the NaN action makes the predicted state NaN, which is never in
+  // the goal, so every step pays -1 there too (with and without a data support box).
+  for (const double support : {0.0, 5.0}) {
+    auto model_engine = make_model_fitness_engine(cart_setup(1, 30), random_model("cartpole", support));
+    FitnessResult m;
+    model_engine->evaluate(std::span<const policy::CompiledPolicy* const>(&ptr, 1), std::span<FitnessResult>(&m, 1));
+    EXPECT_DOUBLE_EQ(m.fitness, worst) << "support " << support;
+    EXPECT_EQ(m.success_rate, 0.0) << "support " << support;
+  }
 }
 
 TEST(Fitness, IbModelAndRealEnginesRun) {

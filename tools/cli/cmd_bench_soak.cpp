@@ -281,6 +281,7 @@ void run(const Options& o) {
     rejected_seen = rejected;
   }
   const double soak_seconds = elapsed();
+  rss_csv.close();  // complete before the plot reads it
   stop_children();
 
   say("bare timer loop, " + std::to_string(static_cast<int>(o.bare_s)) + " s (after)");

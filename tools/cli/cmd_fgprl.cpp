@@ -255,7 +255,7 @@ void run(Options o) {
                          {"front", o.out},
                          {"members", summary_members},
                          {"curve_seconds", curve_seconds}};
-  add_rank_figures(j, model_engine->rank_stats());
+  model_engine->rank_stats().add_to_summary(j);
   if (o.json) {
     std::printf("%s\n", j.dump().c_str());
   } else {

@@ -263,7 +263,7 @@ void run(Options o) {
                          {"seed", o.seed},
                          {"policy", o.out}};
   if (o.baselines > 0) j["baselines"] = baselines;
-  add_rank_figures(j, model_engine->rank_stats());
+  model_engine->rank_stats().add_to_summary(j);
   if (o.json) {
     std::printf("%s\n", j.dump().c_str());
   } else {

@@ -67,18 +67,6 @@ inline std::unique_ptr<trainer::FitnessEngine> real_test_engine(const std::strin
   }
 }
 
-// The summary's scale-out figures: "ranks", per-rank "busy_s", "efficiency" (the share
-// of the ranks' time in the search's evaluations spent evaluating) and "scale_out"
-// (evaluate_s, batches, chunks, bytes_out, bytes_in).
-inline void add_rank_figures(nlohmann::json& summary, const trainer::distributed::RankStats& stats) {
-  const nlohmann::json all = stats.to_json();
-  summary["ranks"] = all["ranks"];
-  summary["busy_s"] = all["busy_s"];
-  summary["efficiency"] = all["efficiency"];
-  summary["scale_out"] = {{"evaluate_s", all["evaluate_s"]}, {"batches", all["batches"]}, {"chunks", all["chunks"]},
-                          {"bytes_out", all["bytes_out"]}, {"bytes_in", all["bytes_in"]}};
-}
-
 // One line for the text summary when the search ran over more than one rank.
 inline void print_rank_line(const char* command, const trainer::distributed::RankStats& stats) {
   if (stats.ranks <= 1) return;

@@ -2,9 +2,10 @@
 """Plot of a `fuzzyrl bench soak` folder: the resident set of every process over the soak.
 
 Usage: /usr/bin/python3 tools/plots/soak_rss.py RUN_DIR
-Reads RUN_DIR/rss.csv and RUN_DIR/soak.json; writes RUN_DIR/rss.png (RSS in MiB of the
-controller, the plant node and the publisher against time, the warm-up shaded, and the
-controller's deadline misses per 10 s below).
+Reads RUN_DIR/rss.csv and RUN_DIR/soak.json; writes RUN_DIR/rss.png: each process's
+RSS (controller, plant node, publisher) less its value at the end of the warm-up, in
+KiB, against time, with the +-1 MiB band the soak judges by and the warm-up shaded;
+below, the controller's deadline misses per 10 s.
 """
 import csv
 import json
@@ -26,9 +27,12 @@ def main(run_dir):
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     for name in ("controller", "plant", "publisher"):
         kib = [float(r[name + "_kib"]) for r in rows]
-        top.plot(t, [k / 1024.0 for k in kib], label=name)
+        base = soak["rss"][name].get("after_warmup_kib", kib[0])
+        top.plot(t, [k - base for k in kib], label="%s (%.0f MiB)" % (name, base / 1024.0))
     top.axvspan(0, soak["warmup_s"], color="0.9", label="warm-up")
-    top.set_ylabel("RSS [MiB]")
+    for y in (-1024, 1024):
+        top.axhline(y, color="0.5", linestyle="--", linewidth=0.8)
+    top.set_ylabel("RSS - RSS after warm-up [KiB]")
     top.set_title("bench soak: %.1f min, a new policy every %d ms, %d versions"
                   % (soak["minutes"], soak["swap_ms"], soak["versions"]["published"]))
     top.legend(loc="center right")

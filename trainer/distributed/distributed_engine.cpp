@@ -155,6 +155,14 @@ nlohmann::json RankStats::to_json() const {
           {"batches", batches},     {"chunks", chunks}, {"bytes_out", bytes_out},     {"bytes_in", bytes_in}};
 }
 
+void RankStats::add_to_summary(nlohmann::json& summary) const {
+  summary["ranks"] = ranks;
+  summary["busy_s"] = busy_s;
+  summary["efficiency"] = efficiency();
+  summary["scale_out"] = {{"evaluate_s", evaluate_s}, {"batches", batches}, {"chunks", chunks},
+                          {"bytes_out", bytes_out}, {"bytes_in", bytes_in}};
+}
+
 int rank_threads(int threads, const Cluster& cluster) {
   if (threads > 0) return threads;
   const int cores = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));

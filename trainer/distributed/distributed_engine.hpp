@@ -54,6 +54,9 @@ struct RankStats {
   RankStats& operator+=(const RankStats& other);
   // {"ranks", "busy_s", "efficiency", "evaluate_s", "batches", "chunks", "bytes_out", "bytes_in"}
   nlohmann::json to_json() const;
+  // What a search's --json summary carries: "ranks", "busy_s", "efficiency" and
+  // "scale_out" (evaluate_s, batches, chunks, bytes_out, bytes_in).
+  void add_to_summary(nlohmann::json& summary) const;
 };
 
 class DistributedEngine final : public FitnessEngine {

@@ -582,7 +582,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   // The search's fitness, over the ranks of an MPI job when there is one.
   auto engine = distributed::make_search_engine(fs_setup, model);
   std::uint64_t pruned_by_earlier_engines = 0;  // engines of the models retrained away
-  distributed::RankStats ranks_of_earlier_engines;
+  distributed::RankStats ranks_of_earlier_engines;  // the same for their rank figures
   const ResolvedSetup resolved = resolve(fs_setup);
   auto model_fitness = [&](const policy::Policy& p) {
     const auto c = policy::CompiledPolicy::compile(p, spec);
@@ -1034,16 +1034,9 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   summary["published"] = published;
   summary["evaluations"] = evaluations;
   summary["pruned_evaluations"] = pruned_by_earlier_engines + engine->pruned_evaluations();
-  {
-    distributed::RankStats ranks = ranks_of_earlier_engines;
-    ranks += engine->rank_stats();
-    const nlohmann::json r = ranks.to_json();
-    summary["ranks"] = r["ranks"];
-    summary["busy_s"] = r["busy_s"];
-    summary["efficiency"] = r["efficiency"];
-    summary["scale_out"] = {{"evaluate_s", r["evaluate_s"]}, {"batches", r["batches"]}, {"chunks", r["chunks"]},
-                            {"bytes_out", r["bytes_out"]}, {"bytes_in", r["bytes_in"]}};
-  }
+  distributed::RankStats ranks = ranks_of_earlier_engines;
+  ranks += engine->rank_stats();
+  ranks.add_to_summary(summary);
   summary["rounds"] = rounds_done;
   if (cfg.method == "fpsrl") summary["restarts"] = restarts;
   summary["search_seconds"] = run.elapsed() - t_search;
