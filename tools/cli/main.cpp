@@ -93,6 +93,12 @@ int main(int argc, char** argv) {
       "fuzzyrl"};
   app.require_subcommand(1);
   app.fallthrough(false);
+  app.footer(
+      "Environment: FUZZYRL_DOMAIN (DDS domain id; default 90), FUZZYRL_DDS_PROFILE (Fast DDS profile file;\n"
+      "default config/dds/localhost_only.xml), FUZZYRL_RANK_TIMEOUT (under MPI: seconds rank 0 waits for a\n"
+      "rank's answer before it ends the job; default 120).\n"
+      "Under mpirun or srun, fpsrl, fgprl and trainer run spread their evaluations over the ranks (README,\n"
+      "\"On a cluster\").");
   // Registration order depends on static initialisation; sort for a stable --help.
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(), [](const auto& a, const auto& b) { return a.first < b.first; });

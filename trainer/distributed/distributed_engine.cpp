@@ -327,12 +327,13 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
     return chunk_begin[c + 1];
   };
 
-  // Rank 0's own share, on a thread of its own so that this one keeps the workers fed.
+  // Rank 0's own share, on a thread of its own so that this one keeps the workers fed
+  // (started once the workers have their first chunks).
   std::exception_ptr local_error;
   double local_busy = 0;
   std::uint64_t local_steps = 0;
   std::size_t local_chunks = 0;
-  std::thread local([&] {
+  auto local_share = [&] {
     try {
       while (auto c = take()) {
         const auto tc = Clock::now();
@@ -353,7 +354,7 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
       std::lock_guard lock(mutex);
       next = n;  // hand out nothing more
     }
-  });
+  };
 
   // Each worker holds up to kInFlight chunks, so it starts the next one the moment it
   // answers one, without waiting for this thread to notice the answer; near the end of
@@ -393,12 +394,15 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
   const double timeout = rank_timeout_s();
   std::string failure;
   Backoff backoff;
-  try {
-    for (std::size_t k = 0; k < kInFlight; ++k) {
-      for (int r = 1; r < cluster_.size(); ++r) {
-        if (workers[static_cast<std::size_t>(r)].chunks.size() < in_flight()) hand_out(r);
-      }
+  // The workers' first chunks go out before rank 0 starts on its own: their answers
+  // take longer to come back, and every worker takes part even in a small batch.
+  for (std::size_t k = 0; k < kInFlight; ++k) {
+    for (int r = 1; r < cluster_.size(); ++r) {
+      if (workers[static_cast<std::size_t>(r)].chunks.size() < in_flight()) hand_out(r);
     }
+  }
+  std::thread local(local_share);
+  try {
     for (;;) {
       bool progressed = false;
       while (auto m = cluster_.try_receive(Stream::kReply)) {
