@@ -287,8 +287,8 @@ void DistributedEngine::evaluate_spread(std::span<const policy::CompiledPolicy* 
   const std::size_t n = policies.size();
   const std::size_t S = n_states_;
   const auto ranks = static_cast<std::size_t>(cluster_.size());
-  // Guided self-scheduling: each chunk takes a share of what is left, 1 / (2 ranks) of
-  // it, but at least kMinChunk policies (at most the first chunks: n / (2 ranks)); the
+  // Guided self-scheduling: each chunk takes 1 / (2 ranks) of what is left (the first
+  // one n / (2 ranks)), but at least kMinChunk policies where the batch allows; the
   // chunks shrink as the batch runs out, so the ranks finish close together.
   const std::size_t min_chunk = std::max<std::size_t>(1, std::min(kMinChunk, n / (kChunksPerRank * ranks)));
   const std::uint64_t call = ++call_;
