@@ -375,7 +375,7 @@ struct Reader {
       throw std::invalid_argument(std::string("compiled policy bytes: truncated in ") + what);
     }
     std::vector<T> values(static_cast<std::size_t>(n));
-    std::memcpy(values.data(), p, values.size() * sizeof(T));
+    if (!values.empty()) std::memcpy(values.data(), p, values.size() * sizeof(T));  // data() may be null when empty
     p += values.size() * sizeof(T);
     return values;
   }

@@ -62,7 +62,7 @@ class ByteReader {
     const auto n = get<std::uint64_t>(field);
     if (n > static_cast<std::uint64_t>(end_ - p_) / sizeof(T)) truncated(field);
     out.resize(static_cast<std::size_t>(n));
-    std::memcpy(out.data(), p_, out.size() * sizeof(T));
+    if (!out.empty()) std::memcpy(out.data(), p_, out.size() * sizeof(T));  // data() may be null when empty
     p_ += out.size() * sizeof(T);
   }
   const unsigned char** cursor() { return &p_; }
