@@ -91,7 +91,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
 
 class DdsNode {
  public:
-  DdsNode(int domain, const std::string& name) : participant_(dds::make_participant(domain, name)) {
+  DdsNode(int domain, const std::string& name, dds::Role role)
+      : participant_(dds::make_participant(domain, name, role)), role_(role) {
     publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
     if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("cannot create DDS publisher/subscriber");
@@ -108,7 +109,7 @@ class DdsNode {
     auto qos = eprosima::fastdds::dds::DATAWRITER_QOS_DEFAULT;
     apply(qos, q);
     w->writer_ = publisher_->create_datawriter(topic, qos, w.get());
-    if (w->writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on '" + topic_name + "'");
+    if (w->writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on '" + topic_name + "'" + refusal_hint());
     auto& ref = *w;
     listeners_.push_back(std::move(w));
     return ref;
@@ -121,7 +122,7 @@ class DdsNode {
     auto qos = eprosima::fastdds::dds::DATAREADER_QOS_DEFAULT;
     apply(qos, q);
     if (subscriber_->create_datareader(topic, qos, r.get()) == nullptr) {
-      throw std::runtime_error("cannot create DDS reader on '" + topic_name + "'");
+      throw std::runtime_error("cannot create DDS reader on '" + topic_name + "'" + refusal_hint());
     }
     auto& ref = *r;
     listeners_.push_back(std::move(r));
@@ -129,6 +130,12 @@ class DdsNode {
   }
 
  private:
+  // With DDS Security, the usual reason is the role's permissions.
+  std::string refusal_hint() const {
+    return dds::security_from_env() ? std::string(" (DDS Security is on: do the permissions of role '") +
+                                          dds::role_name(role_) + "' allow it? tools/dds-security)"
+                                    : std::string();
+  }
   template <typename Q>
   static void apply(Q& qos, const EndpointQos& q) {
     using namespace eprosima::fastdds::dds;
@@ -155,6 +162,7 @@ class DdsNode {
   std::vector<std::shared_ptr<void>> listeners_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   dds::ParticipantPtr participant_;
+  dds::Role role_;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
 };

@@ -87,7 +87,7 @@ class PlantNode {
   }
 
   void setup_dds() {
-    dds_ = std::make_unique<DdsNode>(cfg_.domain, "fuzzyrl-plant-" + cfg_.plant.name);
+    dds_ = std::make_unique<DdsNode>(cfg_.domain, "fuzzyrl-plant-" + cfg_.plant.name, dds::Role::kPlant);
     const bool lockstep = cfg_.mode == Mode::kLockstep;
     obs_writer_ = &dds_->make_writer<msg::Observation>(dds::observation_topic(cfg_.plant.name),
                                                        EndpointQos{lockstep, false, lockstep ? 16 : 1});

@@ -143,7 +143,7 @@ class Runner {
  private:
   void execute() {
     write_controller_config();
-    dds_ = std::make_unique<DdsNode>(o_.domain, "fuzzyrl-hil-runner");
+    dds_ = std::make_unique<DdsNode>(o_.domain, "fuzzyrl-hil-runner", dds::Role::kHarness);
     policy_writer_ = &dds_->make_writer<msg::Policy>(dds::kPolicyTopic, EndpointQos{true, true, 1});
     dds_->make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, EndpointQos{true, false, 16},
                                              [this](const msg::ControllerStatus& st) {
@@ -408,7 +408,7 @@ class Runner {
     const std::uint64_t rejections_before = status_.latest() ? status_.latest()->rejections() : 0;
     const std::int64_t sent_ns = monotonic_ns();
     {
-      DdsNode temp(o_.domain, "fuzzyrl-hil-bad-policy");
+      DdsNode temp(o_.domain, "fuzzyrl-hil-bad-policy", dds::Role::kHarness);
       auto& w = temp.make_writer<msg::Policy>(dds::kPolicyTopic, EndpointQos{true, true, 1});
       wait_for([&] { return w.matched() > 0; }, std::chrono::duration<double>(s_.discovery_timeout_s));
       w.write(controller::to_msg(bad));

@@ -29,4 +29,7 @@ target_include_directories(fuzzyrl_idl PUBLIC
 target_link_libraries(fuzzyrl_idl PUBLIC fastrtps fastcdr)
 target_compile_definitions(fuzzyrl_idl PUBLIC
   FUZZYRL_DEFAULT_DDS_PROFILE="${FUZZYRL_DDS_PROFILE}")
+# The script that makes the host's DDS Security material on first use.
+target_compile_definitions(fuzzyrl_idl PRIVATE
+  FUZZYRL_DDS_SECURITY_SCRIPT="${PROJECT_SOURCE_DIR}/tools/dds-security")
 set_target_properties(fuzzyrl_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -5,6 +5,7 @@
 //
 // Thread contract: loaded once at start-up on the main thread; allocates and throws.
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -34,6 +35,9 @@ struct ControllerConfig {
   int io_cpu = -1;                      // pin the DDS writer thread, -1 = no pinning
   std::string transport = "default";    // "default" (SHM + UDP), "shm" or "udp"
   bool action_reliable = true;          // reliable action writer (matches every reader)
+  // DDS Security; unset: FUZZYRL_DDS_SECURITY (on unless "off"). Not a file key: one
+  // switch for every process of a host. The bench sets it to compare both.
+  std::optional<bool> dds_security;
   double status_rate_hz = 10.0;
   double seconds = 0.0;                 // > 0: stop after this long (tests, demos)
 };

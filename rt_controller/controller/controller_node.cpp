@@ -92,7 +92,10 @@ struct ControllerNode::Dds {
           }
         }) {
     const ControllerConfig& c = node.config_;
-    participant = dds::make_participant(c.domain, "fuzzyrl-controller", transport_of(c.transport));
+    dds::ParticipantOptions options;
+    options.transport = transport_of(c.transport);
+    options.security = c.dds_security;
+    participant = dds::make_participant(c.domain, "fuzzyrl-controller", dds::Role::kController, options);
     fdds::DomainParticipant* p = participant.get();
     auto* obs_topic = make_topic(p, dds::observation_topic(c.plant), observation_type);
     auto* action_topic = make_topic(p, dds::action_topic(c.plant), action_type);

@@ -65,6 +65,10 @@ int main(int argc, char** argv) {
   app.add_option("--cpu", cpu, "pin the real-time thread to this CPU, -1 = no pinning");
   app.add_option("--transport", transport, "default, shm or udp");
   app.add_option("--trigger", trigger, "time (a cycle per period) or observation (a cycle per arrival)");
+  app.footer("Environment: FUZZYRL_DOMAIN (DDS domain id), FUZZYRL_DDS_PROFILE (Fast DDS profile file),\n"
+             "FUZZYRL_DDS_SECURITY (on by default: the controller authenticates as role 'controller' and takes\n"
+             "policies only from writers the signed permissions allow; off turns DDS Security off),\n"
+             "FUZZYRL_SECURITY_DIR (the CA and identities, made by tools/dds-security).");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -123,7 +125,7 @@ struct TestPeer {
   fdds::DataReader* status_reader = nullptr;
 
   explicit TestPeer(int domain) {
-    participant = dds::make_participant(domain, "controller_process_test");
+    participant = dds::make_participant(domain, "controller_process_test", dds::Role::kBench);
     auto* p = participant.get();
     for (auto* t : {&obs_type, &action_type, &policy_type, &status_type}) t->register_type(p);
     auto* obs_topic = p->create_topic(dds::observation_topic("cartpole"), obs_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
@@ -397,6 +399,111 @@ TEST(ControllerProcess, BoundedRunStopsByItself) {
   ASSERT_TRUE(child.started());
   EXPECT_EQ(child.wait(milliseconds(15000)), 0) << child.stderr_text();
   EXPECT_NE(child.stderr_text().find("stopping (--seconds)"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// A participant that only writes policies: the legitimate trainer, or an intruder.
+struct PolicyWriter {
+  fdds::TypeSupport policy_type{new msg::PolicyPubSubType()};
+  dds::ParticipantPtr participant;
+  fdds::DataWriter* writer = nullptr;
+
+  PolicyWriter(int domain, const std::string& name, dds::Role role, const dds::ParticipantOptions& options) {
+    participant = dds::make_participant(domain, name, role, options);
+    policy_type.register_type(participant.get());
+    auto* topic = participant->create_topic(dds::kPolicyTopic, policy_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    // nullptr when the local permissions refuse the writer.
+    writer = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(topic, policy_writer_qos());
+  }
+  void publish(const policy::Policy& p) {
+    auto m = to_msg(p);
+    writer->write(&m);
+  }
+  int matched() const {
+    fdds::PublicationMatchedStatus ps;
+    writer->get_publication_matched_status(ps);
+    return ps.current_count;
+  }
+};
+
+// DDS Security: only the roles the permissions allow may swap the controller's policy.
+// Three intruders publish valid, newer policies: a participant without security, an
+// impostor that claims the trainer's name with a certificate of another CA, and the
+// real plant identity with a permissions document it signed itself. The plant with its
+// real permissions cannot even create a policy writer. The controller never runs their
+// policies, its status shows no change, and the trainer's swap still goes through.
+TEST(ControllerProcess, OnlyPermittedRolesCanSwapThePolicy) {
+  if (!dds::security_from_env()) GTEST_SKIP() << "FUZZYRL_DDS_SECURITY=off";
+  const int domain = 175;
+  const auto dir = temp_dir("security");
+  const auto intruder = dir / "intruder";
+  const std::string make = std::string(FUZZYRL_SOURCE_DIR) + "/tools/dds-security intruder '" + intruder.string() + "'";
+  ASSERT_EQ(std::system(make.c_str()), 0) << make;
+  const auto config = write_config(dir, "");
+  TestPeer peer(domain);  // the bench role: plant and monitor
+  const auto p1 = test::random_cartpole(41, 1);
+  peer.publish(p1);
+  Child child({FUZZYRL_CONTROLLER_EXE, "--config", config.string(), "--domain", std::to_string(domain), "--seconds", "60"},
+              dir / "stderr.txt");
+  ASSERT_TRUE(child.started());
+  ASSERT_TRUE(wait_until([&] { return peer.matched(); }, milliseconds(15000))) << child.stderr_text();
+  std::uint64_t seq = 0;
+  std::vector<msg::Action> got;
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.have_status && peer.status.active_version() == 1; },
+                          milliseconds(10000)))
+      << child.stderr_text();
+  const auto rejections_before = peer.status.rejections();
+
+  // The plant's own permissions refuse it the policy topic at once.
+  {
+    PolicyWriter plant(domain, "intruder-plant", dds::Role::kPlant, {});
+    EXPECT_EQ(plant.writer, nullptr) << "the plant role must not get a policy writer";
+  }
+  dds::ParticipantOptions unsecured;
+  unsecured.security = false;
+  dds::ParticipantOptions impostor;
+  impostor.security_profile_file = (intruder / "profiles.xml").string();
+  impostor.security_profile = "fuzzyrl_impostor";
+  dds::ParticipantOptions forged = impostor;
+  forged.security_profile = "fuzzyrl_forged_plant";
+  std::vector<std::unique_ptr<PolicyWriter>> intruders;
+  intruders.push_back(std::make_unique<PolicyWriter>(domain, "intruder-unsecured", dds::Role::kTrainer, unsecured));
+  intruders.push_back(std::make_unique<PolicyWriter>(domain, "intruder-impostor", dds::Role::kTrainer, impostor));
+  intruders.push_back(std::make_unique<PolicyWriter>(domain, "intruder-forged", dds::Role::kPlant, forged));
+  std::uint64_t version = 2;
+  for (auto& w : intruders) {
+    ASSERT_NE(w->writer, nullptr) << "an intruder's own documents let it create the writer locally";
+    w->publish(test::random_cartpole(42 + version, version));
+    ++version;
+  }
+  // Long enough for discovery and the authentication handshakes to have failed or
+  // succeeded (a legitimate participant matches within about a second here).
+  const auto until = Clock::now() + milliseconds(4000);
+  got.clear();
+  drive_until(peer, seq, got, [&] { return Clock::now() >= until; }, milliseconds(6000));
+  for (const auto& w : intruders) EXPECT_EQ(w->matched(), 0) << "an intruder matched the controller";
+  EXPECT_EQ(peer.status.active_version(), 1u);
+  EXPECT_EQ(peer.status.rejections(), rejections_before);
+  EXPECT_EQ(peer.status.last_rejected_version(), 0u);
+  ASSERT_FALSE(got.empty());
+  for (const auto& a : got) {
+    // Hold actions (the test's pacing may stall while intruders start) carry no version.
+    EXPECT_TRUE(a.policy_version() == 1u || (a.hold() && a.policy_version() == 0u))
+        << "an intruder's policy acted: version " << a.policy_version();
+  }
+
+  // The trainer's swap goes through.
+  PolicyWriter trainer(domain, "trainer", dds::Role::kTrainer, {});
+  ASSERT_NE(trainer.writer, nullptr);
+  ASSERT_TRUE(wait_until([&] { return trainer.matched() > 0; }, milliseconds(15000)));
+  trainer.publish(test::random_cartpole(50, version));
+  got.clear();
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return !got.empty() && got.back().policy_version() == version; },
+                          milliseconds(10000)))
+      << child.stderr_text();
+  EXPECT_EQ(peer.status.rejections(), rejections_before);
+  child.signal(SIGTERM);
+  EXPECT_EQ(child.wait(milliseconds(10000)), 0) << child.stderr_text();
   std::filesystem::remove_all(dir);
 }
 

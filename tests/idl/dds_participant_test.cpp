@@ -78,8 +78,8 @@ TEST(Dds, ObservationAndActionArePlainTypes) {
 }
 
 TEST(Dds, RejectsDomainsOutsideTheComputablePortRange) {
-  EXPECT_THROW(make_participant(233, "bad"), std::runtime_error);
-  EXPECT_THROW(make_participant(-1, "bad"), std::runtime_error);
+  EXPECT_THROW(make_participant(233, "bad", Role::kBench), std::runtime_error);
+  EXPECT_THROW(make_participant(-1, "bad", Role::kBench), std::runtime_error);
 }
 
 TEST(Dds, RejectsAMissingProfileFileByName) {
@@ -88,7 +88,7 @@ TEST(Dds, RejectsAMissingProfileFileByName) {
       {
         setenv("FUZZYRL_DDS_PROFILE", "/nonexistent/profile.xml", 1);
         try {
-          make_participant(kDomain, "x");
+          make_participant(kDomain, "x", Role::kBench);
         } catch (const std::runtime_error& e) {
           std::fprintf(stderr, "%s\n", e.what());
           std::_Exit(7);
@@ -99,7 +99,7 @@ TEST(Dds, RejectsAMissingProfileFileByName) {
 }
 
 TEST(Dds, ParticipantUsesOnlyHostLocalTransports) {
-  auto p = make_participant(kDomain, "transport-check");
+  auto p = make_participant(kDomain, "transport-check", Role::kBench);
   const fdds::DomainParticipantQos qos = p->get_qos();
   EXPECT_FALSE(qos.transport().use_builtin_transports);
   ASSERT_FALSE(qos.transport().user_transports.empty());
@@ -115,7 +115,9 @@ TEST(Dds, ParticipantUsesOnlyHostLocalTransports) {
 
 TEST(Dds, SingleTransportVariantsStayOnThisHostToo) {
   for (Transport tr : {Transport::kShmOnly, Transport::kUdpOnly}) {
-    auto p = make_participant(kDomain, "variant", tr);
+    ParticipantOptions options;
+    options.transport = tr;
+    auto p = make_participant(kDomain, "variant", Role::kBench, options);
     for (const auto& t : p->get_qos().transport().user_transports) {
       if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
         ASSERT_EQ(udp->interfaceWhiteList.size(), 1u);
@@ -126,8 +128,8 @@ TEST(Dds, SingleTransportVariantsStayOnThisHostToo) {
 }
 
 TEST(Dds, ObservationRoundTripsBetweenTwoParticipants) {
-  auto pub_part = make_participant(kDomain, "pub");
-  auto sub_part = make_participant(kDomain, "sub");
+  auto pub_part = make_participant(kDomain, "pub", Role::kBench);
+  auto sub_part = make_participant(kDomain, "sub", Role::kBench);
   fdds::TypeSupport type_pub(new msg::ObservationPubSubType());
   fdds::TypeSupport type_sub(new msg::ObservationPubSubType());
   ASSERT_EQ(type_pub.register_type(pub_part.get()), ReturnCode_t::RETCODE_OK);

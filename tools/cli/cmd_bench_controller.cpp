@@ -17,6 +17,8 @@
 // (--repeats N) and interleaved: repeat 1 of every variant, then repeat 2, ..., and
 // each target is judged on the median over repeats of the ratio measured within the
 // same repeat, because on a shared virtual machine single phases swing by 20x.
+// --security both runs every variant with DDS Security on and off, side by side, and
+// reports what security costs (end-to-end p99, swap latency p99) as same-repeat ratios.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -70,6 +72,7 @@ struct Options {
   double plant_lead_us = 250.0;  // < 0: free-running plant phase
   int repeats = 5;
   std::string trigger = "both";  // time, observation, both
+  std::string security = "on";   // on, off, both (default: off when FUZZYRL_DDS_SECURITY=off)
   bool json = false;
 };
 
@@ -89,6 +92,13 @@ std::string load_average() {
 void progress(const std::string& line) { std::fprintf(stderr, "bench controller: %s\n", line.c_str()); }
 
 // p50/p99/p99.9/max in microseconds of nanosecond samples.
+dds::ParticipantOptions participant_options(const std::string& transport, bool secure) {
+  dds::ParticipantOptions options;
+  options.transport = transport == "shm" ? dds::Transport::kShmOnly : dds::Transport::kUdpOnly;
+  options.security = secure;
+  return options;
+}
+
 json percentiles(std::vector<std::int64_t> v) {
   if (v.empty()) return json{{"n", 0}};
   std::sort(v.begin(), v.end());
@@ -191,7 +201,8 @@ struct E2eRecords {
 };
 
 // (b), (c), (e): the controller with a plant and a trainer on their own participants.
-json controller_run(const Options& o, bool rt, const std::string& transport, int domain, const std::string& trigger) {
+json controller_run(const Options& o, bool rt, const std::string& transport, bool secure, int domain,
+                    const std::string& trigger) {
   const auto period = static_cast<std::int64_t>(1e9 / o.rate_hz);
   const auto n_obs = static_cast<std::size_t>(o.rate_hz * o.seconds);
   const std::size_t capacity = n_obs + kSwaps * 8 + 1000;
@@ -212,6 +223,7 @@ json controller_run(const Options& o, bool rt, const std::string& transport, int
   c.transport = transport;
   c.trigger = trigger;
   c.action_reliable = false;  // real-time QoS: best effort both ways, as the ping-pong
+  c.dds_security = secure;
   ctl::NodeHooks hooks;
   hooks.on_action_written = [&](const ctl::ActionSample& a, std::int64_t written) {
     if (a.obs_seq < capacity) {
@@ -228,8 +240,7 @@ json controller_run(const Options& o, bool rt, const std::string& transport, int
   node->set_initial_policy(policy::random_policy(policy::cartpole_spec(), 1));
 
   // The plant and the trainer.
-  const auto dds_transport = transport == "shm" ? dds::Transport::kShmOnly : dds::Transport::kUdpOnly;
-  auto peer = dds::make_participant(domain, "bench-plant", dds_transport);
+  auto peer = dds::make_participant(domain, "bench-plant", dds::Role::kBench, participant_options(transport, secure));
   fdds::TypeSupport obs_type(new msg::ObservationPubSubType());
   fdds::TypeSupport action_type(new msg::ActionPubSubType());
   fdds::TypeSupport policy_type(new msg::PolicyPubSubType());
@@ -389,13 +400,12 @@ json controller_run(const Options& o, bool rt, const std::string& transport, int
 }
 
 // (d): raw ping-pong, Observation out and Action back, two participants, same transport and QoS.
-json ping_pong(const Options& o, const std::string& transport, int domain) {
-  const auto dds_transport = transport == "shm" ? dds::Transport::kShmOnly : dds::Transport::kUdpOnly;
+json ping_pong(const Options& o, const std::string& transport, bool secure, int domain) {
   const auto n = static_cast<std::size_t>(std::min(o.rate_hz * o.seconds, 20000.0));
   const auto period = static_cast<std::int64_t>(1e9 / o.rate_hz);
   std::vector<std::int64_t> rtt(n + 1, 0);
-  auto a = dds::make_participant(domain, "bench-ping", dds_transport);
-  auto b = dds::make_participant(domain, "bench-pong", dds_transport);
+  auto a = dds::make_participant(domain, "bench-ping", dds::Role::kBench, participant_options(transport, secure));
+  auto b = dds::make_participant(domain, "bench-pong", dds::Role::kBench, participant_options(transport, secure));
   fdds::TypeSupport oa(new msg::ObservationPubSubType()), aa(new msg::ActionPubSubType());
   fdds::TypeSupport ob(new msg::ObservationPubSubType()), ab(new msg::ActionPubSubType());
   oa.register_type(a.get());
@@ -485,11 +495,11 @@ json targets_of(const Options& o, const json& ctrl, const json& bare, const json
 }
 
 // One repeat of one variant: (a), then (b, c, e) for each trigger, then (d).
-json run_repeat(const Options& o, const std::string& transport, bool rt, int repeat,
+json run_repeat(const Options& o, const std::string& transport, bool rt, bool secure, int repeat,
                 const std::vector<std::string>& triggers) {
   const std::string tuning = rt ? "fifo_pinned" : "normal";
   const std::string tag = "[repeat " + std::to_string(repeat + 1) + "/" + std::to_string(o.repeats) + "] " +
-                          transport + "/" + tuning + ": ";
+                          transport + "/" + tuning + "/security " + (secure ? "on" : "off") + ": ";
   json r{{"repeat", repeat}, {"phases", json::array()}};
   auto phase = [&](const std::string& name, const std::string& what) {
     const std::string load = load_average();
@@ -505,10 +515,10 @@ json run_repeat(const Options& o, const std::string& transport, bool rt, int rep
   json per_trigger = json::object();
   for (const auto& trig : triggers) {
     phase("bce_" + trig, "(b, c, e) controller, trigger " + trig + ", " + secs + " + " + std::to_string(kSwaps) + " swaps");
-    per_trigger[trig] = controller_run(o, rt, transport, o.domain, trig);
+    per_trigger[trig] = controller_run(o, rt, transport, secure, o.domain, trig);
   }
   phase("d", std::string("(d) ping-pong ") + secs);
-  r["ping_pong"] = ping_pong(o, transport, o.domain);
+  r["ping_pong"] = ping_pong(o, transport, secure, o.domain);
   for (auto& [trig, ctrl] : per_trigger.items()) ctrl["targets"] = targets_of(o, ctrl, r["bare_loop"], r["ping_pong"]);
   r["triggers"] = per_trigger;
   return r;
@@ -578,11 +588,11 @@ json summarize(const json& repeats, const std::string& trig) {
 // The variant's entry of "runs": the fields of one single run as before (those of the
 // first repeat, first trigger) so that existing scripts keep working, with "targets"
 // now the medians over repeats, plus "repeats" and "summary".
-json variant_entry(const Options& o, const std::string& transport, bool rt, const json& repeats,
+json variant_entry(const Options& o, const std::string& transport, bool rt, bool secure, const json& repeats,
                    const std::vector<std::string>& triggers) {
   const json& first = repeats.at(0);
   const std::string& main_trigger = triggers.front();
-  json r{{"transport", transport}, {"tuning", rt ? "fifo_pinned" : "normal"},
+  json r{{"transport", transport}, {"tuning", rt ? "fifo_pinned" : "normal"}, {"security", secure ? "on" : "off"},
          {"thread_settings", first["thread_settings"]}, {"bare_loop", first["bare_loop"]}};
   json ctrl = first["triggers"][main_trigger];
   ctrl.erase("targets");
@@ -616,6 +626,57 @@ json variant_entry(const Options& o, const std::string& transport, bool rt, cons
   return r;
 }
 
+struct Variant {
+  std::string transport;
+  bool rt;
+  bool secure;
+};
+
+// What security costs: per transport, tuning and trigger, the median over repeats of the
+// same-repeat ratio secure / plain of the end-to-end p99 and of the swap latency p99.
+json security_cost(const std::vector<Variant>& variants, const std::vector<json>& repeats,
+                   const std::vector<std::string>& triggers) {
+  json out = json::array();
+  for (std::size_t on = 0; on < variants.size(); ++on) {
+    if (!variants[on].secure) continue;
+    for (std::size_t off = 0; off < variants.size(); ++off) {
+      if (variants[off].secure || variants[off].transport != variants[on].transport ||
+          variants[off].rt != variants[on].rt) {
+        continue;
+      }
+      for (const auto& trig : triggers) {
+        std::vector<double> e2e_on, e2e_off, swap_on, swap_off, e2e_ratio, swap_ratio, pp_ratio;
+        for (std::size_t k = 0; k < repeats[on].size(); ++k) {
+          const json& a = repeats[on][k]["triggers"][trig];
+          const json& b = repeats[off][k]["triggers"][trig];
+          const double ea = a["end_to_end_us"].value("p99", 0.0), eb = b["end_to_end_us"].value("p99", 0.0);
+          const double sa = a["swap"]["latency_us"].value("p99", 0.0), sb = b["swap"]["latency_us"].value("p99", 0.0);
+          const double pa = repeats[on][k]["ping_pong"]["round_trip_us"].value("p99", 0.0);
+          const double pb = repeats[off][k]["ping_pong"]["round_trip_us"].value("p99", 0.0);
+          e2e_on.push_back(ea);
+          e2e_off.push_back(eb);
+          swap_on.push_back(sa);
+          swap_off.push_back(sb);
+          if (ea > 0 && eb > 0) e2e_ratio.push_back(ea / eb);
+          if (sa > 0 && sb > 0) swap_ratio.push_back(sa / sb);
+          if (pa > 0 && pb > 0) pp_ratio.push_back(pa / pb);
+        }
+        out.push_back({{"transport", variants[on].transport},
+                       {"tuning", variants[on].rt ? "fifo_pinned" : "normal"},
+                       {"trigger", trig},
+                       {"e2e_p99_us_on", spread(e2e_on)},
+                       {"e2e_p99_us_off", spread(e2e_off)},
+                       {"e2e_p99_ratio_on_to_off", spread(e2e_ratio)},
+                       {"swap_latency_p99_us_on", spread(swap_on)},
+                       {"swap_latency_p99_us_off", spread(swap_off)},
+                       {"swap_latency_p99_ratio_on_to_off", spread(swap_ratio)},
+                       {"ping_pong_p99_ratio_on_to_off", spread(pp_ratio)}});
+      }
+    }
+  }
+  return out;
+}
+
 void run(const Options& o) {
   if (!(o.rate_hz > 0 && o.rate_hz <= 20000)) throw UserError("--rate must be in (0, 20000] Hz");
   if (!(o.seconds > 0 && o.seconds <= 600)) throw UserError("--seconds must be in (0, 600]");
@@ -631,6 +692,10 @@ void run(const Options& o) {
   if (o.trigger == "both") triggers = {"time", "observation"};
   else if (o.trigger == "time" || o.trigger == "observation") triggers = {o.trigger};
   else throw UserError("--trigger must be time, observation or both, got '" + o.trigger + "'");
+  std::vector<bool> securities;
+  if (o.security == "both") securities = {true, false};
+  else if (o.security == "on" || o.security == "off") securities = {o.security == "on"};
+  else throw UserError("--security must be on, off or both, got '" + o.security + "'");
 
   // Samples must cross the transport even though every participant is in this process.
   eprosima::fastrtps::LibrarySettingsAttributes lib;
@@ -638,27 +703,31 @@ void run(const Options& o) {
   eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
 
   const double per_repeat_s =
-      static_cast<double>(transports.size() * tunings.size()) *
+      static_cast<double>(transports.size() * tunings.size() * securities.size()) *
       (2.0 * o.seconds + 0.5 + static_cast<double>(triggers.size()) * (o.seconds + kSwaps * 0.004 + 1.0));
   progress("about " + std::to_string(static_cast<int>(per_repeat_s * o.repeats / 60.0 + 0.5)) + " min: " +
-           std::to_string(o.repeats) + " repeats x " + std::to_string(transports.size() * tunings.size()) +
+           std::to_string(o.repeats) + " repeats x " +
+           std::to_string(transports.size() * tunings.size() * securities.size()) +
            " variants x (a, " + std::to_string(triggers.size()) + " x (b, c, e), d)");
   const std::string load_begin = load_average();
   // Interleaved: repeat 1 of every variant, then repeat 2, ... so that a load spike
   // lands on one repeat of many variants instead of all repeats of one.
-  std::vector<std::pair<std::string, bool>> variants;
+  std::vector<Variant> variants;
   for (const auto& t : transports) {
-    for (const auto& tu : tunings) variants.emplace_back(t, tu == "rt");
+    for (const auto& tu : tunings) {
+      for (const bool s : securities) variants.push_back({t, tu == "rt", s});
+    }
   }
   std::vector<json> repeats(variants.size(), json::array());
   for (int k = 0; k < o.repeats; ++k) {
     for (std::size_t i = 0; i < variants.size(); ++i) {
-      repeats[i].push_back(run_repeat(o, variants[i].first, variants[i].second, k, triggers));
+      repeats[i].push_back(run_repeat(o, variants[i].transport, variants[i].rt, variants[i].secure, k, triggers));
     }
   }
   json runs = json::array();
   for (std::size_t i = 0; i < variants.size(); ++i) {
-    runs.push_back(variant_entry(o, variants[i].first, variants[i].second, repeats[i], triggers));
+    runs.push_back(
+        variant_entry(o, variants[i].transport, variants[i].rt, variants[i].secure, repeats[i], triggers));
   }
   json out{{"command", "bench controller"},
            {"rate_hz", o.rate_hz},
@@ -676,13 +745,15 @@ void run(const Options& o) {
                      "\"targets\" are medians over repeats, \"summary\" has median/min/max and a verdict per "
                      "target and trigger; observation trigger: lateness = wake after the reader's post, deadline "
                      "misses only for watchdog-timeout cycles"},
+           {"security", o.security},
            {"runs", runs}};
+  if (securities.size() == 2) out["security_cost"] = security_cost(variants, repeats, triggers);
   if (o.json) {
     std::printf("%s\n", out.dump().c_str());
     return;
   }
-  std::printf("| transport/tuning | trigger | lateness p99 / bare | swap misses / bare | e2e p99 / ping-pong | "
-              "swap p99 us |\n|---|---|---|---|---|---|\n");
+  std::printf("| transport/tuning/security | trigger | lateness p99 / bare | swap misses / bare | "
+              "e2e p99 / ping-pong | swap p99 us |\n|---|---|---|---|---|---|\n");
   for (const auto& r : runs) {
     for (const auto& [trig, sm] : r["summary"].items()) {
       auto cell = [&](const char* name) {
@@ -693,11 +764,28 @@ void run(const Options& o) {
                       x.value("n", std::size_t{0}));
         return std::string(buf);
       };
-      std::printf("| %s/%s | %s | %s | %s | %s | %s |\n", r["transport"].get<std::string>().c_str(),
-                  r["tuning"].get<std::string>().c_str(), trig.c_str(), cell("lateness_p99_vs_bare").c_str(),
+      std::printf("| %s/%s/%s | %s | %s | %s | %s | %s |\n", r["transport"].get<std::string>().c_str(),
+                  r["tuning"].get<std::string>().c_str(), r["security"].get<std::string>().c_str(), trig.c_str(), cell("lateness_p99_vs_bare").c_str(),
                   cell("swap_misses_vs_bare").c_str(), cell("e2e_p99_vs_ping_pong").c_str(),
                   cell("swap_latency_p99_us").c_str());
     }
+  }
+  if (!out.contains("security_cost")) return;
+  std::printf("\nDDS Security, on / off (median [min, max] of same-repeat ratios)\n"
+              "| transport/tuning | trigger | e2e p99 on us | e2e p99 off us | e2e p99 on/off | swap p99 on us | "
+              "swap p99 off us | swap p99 on/off |\n|---|---|---|---|---|---|---|---|\n");
+  for (const auto& c : out["security_cost"]) {
+    auto med = [&](const char* k) { return c[k].value("median", 0.0); };
+    auto ratio = [&](const char* k) {
+      char buf[64];
+      std::snprintf(buf, sizeof(buf), "%.2f [%.2f, %.2f]", c[k].value("median", 0.0), c[k].value("min", 0.0),
+                    c[k].value("max", 0.0));
+      return std::string(buf);
+    };
+    std::printf("| %s/%s | %s | %.0f | %.0f | %s | %.0f | %.0f | %s |\n", c["transport"].get<std::string>().c_str(),
+                c["tuning"].get<std::string>().c_str(), c["trigger"].get<std::string>().c_str(), med("e2e_p99_us_on"),
+                med("e2e_p99_us_off"), ratio("e2e_p99_ratio_on_to_off").c_str(), med("swap_latency_p99_us_on"),
+                med("swap_latency_p99_us_off"), ratio("swap_latency_p99_ratio_on_to_off").c_str());
   }
 }
 
@@ -715,6 +803,10 @@ const Registrar kRegistrar{"bench controller", [](CLI::App& app) {
                   "plant publishes this long before each controller deadline (default 250); < 0: free phase");
   cmd->add_option("--repeats", o->repeats, "repeats of every phase, interleaved; targets use medians (default 5)");
   cmd->add_option("--trigger", o->trigger, "controller trigger: time, observation or both (default both)");
+  o->security = dds::security_from_env() ? "on" : "off";
+  cmd->add_option("--security", o->security,
+                  "DDS Security: on, off or both, side by side with its cost (default on; off when "
+                  "FUZZYRL_DDS_SECURITY=off)");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { run(*o); });
 }};

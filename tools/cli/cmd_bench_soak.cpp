@@ -169,7 +169,7 @@ void run(const Options& o) {
   std::map<std::uint64_t, std::string> rejected;     // version -> reason
   msg::ControllerStatus last_status;
   bool have_status = false;
-  hil::DdsNode node(domain, "fuzzyrl-bench-soak");
+  hil::DdsNode node(domain, "fuzzyrl-bench-soak", dds::Role::kBench);
   auto& policy_writer = node.make_writer<msg::Policy>(dds::kPolicyTopic, hil::EndpointQos{true, true, 1});
   node.make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, hil::EndpointQos{true, false, 16},
                                           [&](const msg::ControllerStatus& s) {
@@ -210,7 +210,7 @@ void run(const Options& o) {
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   auto next_swap = t0;
   auto next_sample = t0;
-  std::uint64_t misses_at_minute = 0, cycles_at_minute = 0, misses_at_warmup = 0, cycles_at_warmup = 0;
+  std::uint64_t misses_at_minute = 0, cycles_at_minute = 0, misses_at_warmup = 0;
   std::uint64_t misses_start = 0, cycles_start = 0;
   {
     std::lock_guard lock(mutex);
@@ -246,7 +246,6 @@ void run(const Options& o) {
       if (!warm && elapsed() >= warmup_s) {
         warm = true;
         misses_at_warmup = st.deadline_misses();
-        cycles_at_warmup = st.cycles();
       }
       if (elapsed() >= next_minute) {
         per_minute.push_back({{"minute", per_minute.size() + 1},

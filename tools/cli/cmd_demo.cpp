@@ -476,7 +476,7 @@ void run_demo(const DemoOptions& o) {
 
   // The demo listens to the controller's status for its timing figures.
   auto watch = std::make_shared<StatusWatch>();
-  hil::DdsNode dds_node(domain, "fuzzyrl-demo");
+  hil::DdsNode dds_node(domain, "fuzzyrl-demo", dds::Role::kTrainer);
   dds_node.make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, hil::EndpointQos{true, false, 4},
                                               [watch, plant = o.plant](const msg::ControllerStatus& s) {
                                                 if (s.plant() != plant) return;

@@ -95,7 +95,9 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   app.footer(
       "Environment: FUZZYRL_DOMAIN (DDS domain id; default 90), FUZZYRL_DDS_PROFILE (Fast DDS profile file;\n"
-      "default config/dds/localhost_only.xml), FUZZYRL_RANK_TIMEOUT (under MPI: seconds rank 0 waits for a\n"
+      "default config/dds/localhost_only.xml), FUZZYRL_DDS_SECURITY (on by default; off turns DDS Security\n"
+      "off), FUZZYRL_SECURITY_DIR (the CA and identities; default ~/.local/state/fuzzyrl/dds-security, made by\n"
+      "tools/dds-security), FUZZYRL_RANK_TIMEOUT (under MPI: seconds rank 0 waits for a\n"
       "rank's answer before it ends the job; default 120).\n"
       "Under mpirun or srun, fpsrl, fgprl and trainer run spread their evaluations over the ranks (README,\n"
       "\"On a cluster\").");

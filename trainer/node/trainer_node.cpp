@@ -113,7 +113,7 @@ class Link {
  public:
   // Every observation and action feeds the LiveTracker; while set_recording(true)
   // they are also kept for the data set.
-  Link(int domain, const std::string& plant) : node_(domain, "fuzzyrl-trainer") {
+  Link(int domain, const std::string& plant) : node_(domain, "fuzzyrl-trainer", dds::Role::kTrainer) {
     policy_writer_ = &node_.make_writer<msg::Policy>(dds::kPolicyTopic, hil::EndpointQos{true, true, 1});
     status_reader_ = &node_.make_reader<msg::ControllerStatus>(
         dds::kControllerStatusTopic, hil::EndpointQos{true, false, 8},
