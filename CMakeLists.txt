@@ -20,6 +20,11 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(FUZZYRL_NATIVE "Tune for this CPU (-march=native); the fitness engine is 3-5x faster with it" ON)
 set(FUZZYRL_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' or 'thread'")
 option(FUZZYRL_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+# OFF in the sanitizer presets: without the `fuzzyrl` command line, its tests and the
+# integration tests that drive it drop out, and what is left is the libraries, the
+# controller binary and the unit tests (tools/test-sanitizers).
+option(FUZZYRL_BUILD_CLI "Build the fuzzyrl command line (tools/) and the tests that run it" ON)
+option(FUZZYRL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; on in preset asan; tools/fuzz runs them)" OFF)
 
 include(cmake/warnings.cmake)
 include(cmake/sanitizers.cmake)
@@ -58,5 +63,7 @@ add_subdirectory(rt_controller)
 add_subdirectory(plants)
 add_subdirectory(trainer)
 add_subdirectory(hil)
-add_subdirectory(tools)
+if(FUZZYRL_BUILD_CLI)
+  add_subdirectory(tools)
+endif()
 add_subdirectory(tests)

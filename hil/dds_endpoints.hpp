@@ -32,6 +32,7 @@
 
 #include "idl/dds_participant.hpp"
 #include "idl/fuzzyrlPubSubTypes.h"
+#include "idl/tolerant_type.hpp"
 
 namespace fuzzyrl::hil {
 
@@ -42,13 +43,16 @@ struct EndpointQos {
   int depth = 1;  // keep last `depth`
 };
 
-// The PubSubType that goes with a message type.
+// The PubSubType that goes with a message type; Tolerant, so that a malformed sample
+// from outside is dropped instead of throwing out of the reader (idl/tolerant_type.hpp).
 template <typename T> struct PubSubOf;
-template <> struct PubSubOf<msg::Observation> { using type = msg::ObservationPubSubType; };
-template <> struct PubSubOf<msg::Action> { using type = msg::ActionPubSubType; };
-template <> struct PubSubOf<msg::Policy> { using type = msg::PolicyPubSubType; };
-template <> struct PubSubOf<msg::ControllerStatus> { using type = msg::ControllerStatusPubSubType; };
-template <> struct PubSubOf<msg::PlantCommand> { using type = msg::PlantCommandPubSubType; };
+template <> struct PubSubOf<msg::Observation> { using type = dds::Tolerant<msg::ObservationPubSubType, msg::Observation>; };
+template <> struct PubSubOf<msg::Action> { using type = dds::Tolerant<msg::ActionPubSubType, msg::Action>; };
+template <> struct PubSubOf<msg::Policy> { using type = dds::Tolerant<msg::PolicyPubSubType, msg::Policy>; };
+template <> struct PubSubOf<msg::ControllerStatus> {
+  using type = dds::Tolerant<msg::ControllerStatusPubSubType, msg::ControllerStatus>;
+};
+template <> struct PubSubOf<msg::PlantCommand> { using type = dds::Tolerant<msg::PlantCommandPubSubType, msg::PlantCommand>; };
 
 template <typename T>
 class Writer : public eprosima::fastdds::dds::DataWriterListener {
@@ -78,7 +82,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     eprosima::fastdds::dds::SampleInfo info;
     // Take everything queued: a reader with keep-last depth > 1 may hold several.
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) on_sample_(sample_);
+      if (info.valid_data && !dds::last_sample_malformed()) on_sample_(sample_);
     }
   }
 

@@ -261,7 +261,13 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
       if (c->contains(k)) fail(source, std::string("controller.") + k, "is set by the runner; remove it");
     }
     s.controller_rate_hz = number(*c, "rate_hz", s.controller_rate_hz, source, "controller.", 1e-3);
-    s.watchdog_periods = static_cast<int>(count(*c, "watchdog_periods", 50, source, "controller.", 1));
+    // Checked before the narrowing: 4294967296 was read as 0 (the controller refuses it).
+    const std::uint64_t watchdog = count(*c, "watchdog_periods", 50, source, "controller.", 1);
+    if (watchdog > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+      fail(source, "controller.watchdog_periods",
+           std::to_string(watchdog) + " exceeds " + std::to_string(std::numeric_limits<int>::max()));
+    }
+    s.watchdog_periods = static_cast<int>(watchdog);
     std::ostringstream os;
     os << *c;
     s.controller_toml = os.str();

@@ -125,9 +125,13 @@ IbGoldenFile read_ib_golden(const std::string& path) {
   } catch (const std::runtime_error& e) {
     throw IbFormatError(e.what());
   }
+  return read_ib_golden(in, path);
+}
+
+IbGoldenFile read_ib_golden(std::istream& in, const std::string& path) {
   std::string line;
   if (!std::getline(in, line)) throw IbFormatError(path + " line 1: the file is empty (no header)");
-  const auto header = split_csv_line(strip_cr(line));
+  const auto header = split_csv_line(strip_cr(std::string(policy::without_utf8_bom(line))));
 
   std::vector<std::string> required = {"step", "a_v", "a_g", "a_h"};
   for (const auto& c : ib_draw_columns()) required.emplace_back(c.name);
@@ -190,9 +194,14 @@ std::vector<IbDraw> ib_golden_draws(const IbGoldenFile& file) {
 std::optional<IbManifestEntry> find_ib_manifest_entry(const std::string& manifest_path, const std::string& file_name) {
   std::ifstream in(manifest_path);
   if (!in) return std::nullopt;
+  return find_ib_manifest_entry(in, manifest_path, file_name);
+}
+
+std::optional<IbManifestEntry> find_ib_manifest_entry(std::istream& in, const std::string& manifest_path,
+                                                      const std::string& file_name) {
   std::string line;
   if (!std::getline(in, line)) throw IbFormatError(manifest_path + " line 1: the file is empty (no header)");
-  const auto header = split_csv_line(strip_cr(line));
+  const auto header = split_csv_line(strip_cr(std::string(policy::without_utf8_bom(line))));
   const auto index = header_index(header, manifest_path, {"file", "setpoint_initial", "setpoint_mode", "env_seed"});
   std::size_t line_no = 1;
   while (std::getline(in, line)) {

@@ -5,6 +5,7 @@
 // Not real-time code: everything here allocates and throws. Thread contract: free
 // functions without shared state, callable from any thread.
 #include <cstddef>
+#include <iosfwd>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -49,6 +50,9 @@ struct IbGoldenFile {
 // column, a field that is not a number, a NaN in a state column, a non-integer in
 // an integer column, a wrong field count, or steps that do not run 0, 1, 2, ...
 IbGoldenFile read_ib_golden(const std::string& path);
+// The same from a stream (a UTF-8 byte-order mark before the header is skipped);
+// `path` stands for the file in messages and in the result.
+IbGoldenFile read_ib_golden(std::istream& in, const std::string& path);
 
 // The recorded draws of all rows, tagged with their kinds, in replay order.
 std::vector<IbDraw> ib_golden_draws(const IbGoldenFile& file);
@@ -63,6 +67,10 @@ struct IbManifestEntry {
 // Looks up `file_name` in the manifest.csv at `manifest_path`; std::nullopt if the
 // manifest does not exist or has no such line. Throws IbFormatError if malformed.
 std::optional<IbManifestEntry> find_ib_manifest_entry(const std::string& manifest_path, const std::string& file_name);
+// The same from a stream holding the manifest (`manifest_path` names it in messages);
+// std::nullopt if it has no such line.
+std::optional<IbManifestEntry> find_ib_manifest_entry(std::istream& in, const std::string& manifest_path,
+                                                      const std::string& file_name);
 
 struct IbReplayReport {
   std::size_t rows = 0;         // rows compared (constructor row included)

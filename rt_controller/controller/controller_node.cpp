@@ -16,6 +16,7 @@
 
 #include "idl/fuzzyrl.h"
 #include "idl/fuzzyrlPubSubTypes.h"
+#include "idl/tolerant_type.hpp"
 #include "idl/topics.hpp"
 #include "rt_controller/controller/dds_qos.hpp"
 #include "rt_controller/controller/policy_msg.hpp"
@@ -63,9 +64,10 @@ double us(std::uint64_t ns) { return static_cast<double>(ns) / 1000.0; }
 struct ControllerNode::Dds {
   Listener observation_listener;
   Listener policy_listener;
-  fdds::TypeSupport observation_type{new msg::ObservationPubSubType()};
+  // The two topics the controller reads: a malformed sample must not end the process.
+  fdds::TypeSupport observation_type{new dds::Tolerant<msg::ObservationPubSubType, msg::Observation>()};
   fdds::TypeSupport action_type{new msg::ActionPubSubType()};
-  fdds::TypeSupport policy_type{new msg::PolicyPubSubType()};
+  fdds::TypeSupport policy_type;
   fdds::TypeSupport status_type{new msg::ControllerStatusPubSubType()};
   dds::ParticipantPtr participant;
   fdds::DataWriter* action_writer = nullptr;
@@ -75,22 +77,28 @@ struct ControllerNode::Dds {
       : observation_listener([&node](fdds::DataReader* r) {
           msg::Observation sample;
           fdds::SampleInfo info;
+          // A malformed sample arrives zeroed (plant 0) and is counted as rejected.
           while (r->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
             if (info.valid_data) node.on_observation_sample(&sample);
           }
         }),
         policy_listener([&node](fdds::DataReader* r) {
-          msg::Policy sample;
           fdds::SampleInfo info;
-          while (r->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+          while (true) {
+            msg::Policy sample;  // fresh per sample: nothing carries over from the previous one
+            if (r->take_next_sample(&sample, &info) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) break;
             if (!info.valid_data) continue;
+            if (dds::last_sample_malformed()) continue;  // recorded by policy_type
             try {
               node.enqueue_policy(from_msg(sample));
             } catch (const std::exception& e) {
               node.record_rejection(sample.version(), e.what());
             }
           }
-        }) {
+        }),
+        policy_type(new dds::Tolerant<msg::PolicyPubSubType, msg::Policy>([&node](const std::string& why) {
+          node.record_rejection(0, "malformed policy sample (not the CDR of a fuzzyrl policy message: " + why + ")");
+        })) {
     const ControllerConfig& c = node.config_;
     dds::ParticipantOptions options;
     options.transport = transport_of(c.transport);

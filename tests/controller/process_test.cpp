@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <cmath>
 #include <cstdio>
@@ -502,6 +503,89 @@ TEST(ControllerProcess, OnlyPermittedRolesCanSwapThePolicy) {
                           milliseconds(10000)))
       << child.stderr_text();
   EXPECT_EQ(peer.status.rejections(), rejections_before);
+  child.signal(SIGTERM);
+  EXPECT_EQ(child.wait(milliseconds(10000)), 0) << child.stderr_text();
+  std::filesystem::remove_all(dir);
+}
+
+// The policy type's name with raw bytes for a payload: what a broken or hostile writer
+// (one the permissions allow) can put on the wire.
+class RawPolicyBytes : public msg::PolicyPubSubType {
+ public:
+  bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
+    const auto& bytes = *static_cast<const std::vector<unsigned char>*>(data);
+    if (bytes.size() > payload->max_size) return false;
+    std::memcpy(payload->data, bytes.data(), bytes.size());
+    payload->length = static_cast<std::uint32_t>(bytes.size());
+    return true;
+  }
+};
+
+// Malformed policy samples (a bad encapsulation header, which made the generated code
+// throw out of take_next_sample() and ended the process; a truncated message) are
+// rejected with a reason; the controller keeps running its policy and swaps the next
+// valid one in.
+TEST(ControllerProcess, MalformedPolicySamplesAreRejectedAndTheControllerKeepsRunning) {
+  const int domain = 176;
+  const auto dir = temp_dir("malformed");
+  const auto config = write_config(dir, "");
+  TestPeer peer(domain);
+  const auto p1 = test::random_cartpole(61, 1);
+  peer.publish(p1);
+  Child child({FUZZYRL_CONTROLLER_EXE, "--config", config.string(), "--domain", std::to_string(domain), "--seconds", "60"},
+              dir / "stderr.txt");
+  ASSERT_TRUE(child.started());
+  ASSERT_TRUE(wait_until([&] { return peer.matched(); }, milliseconds(15000))) << child.stderr_text();
+  std::uint64_t seq = 0;
+  std::vector<msg::Action> got;
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.have_status && peer.status.active_version() == 1; },
+                          milliseconds(10000)))
+      << child.stderr_text();
+  const auto rejections_before = peer.status.rejections();
+
+  // Its own participant: the test peer has the real policy type under the same name.
+  fdds::TypeSupport raw_type(new RawPolicyBytes());
+  auto raw_participant = dds::make_participant(domain, "raw-policy-writer", dds::Role::kBench);
+  ASSERT_EQ(raw_type.register_type(raw_participant.get()), ReturnCode_t::RETCODE_OK);
+  auto* topic = raw_participant->create_topic(dds::kPolicyTopic, raw_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  ASSERT_NE(topic, nullptr);
+  auto* raw_writer =
+      raw_participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(topic, policy_writer_qos());
+  ASSERT_NE(raw_writer, nullptr);
+  ASSERT_TRUE(wait_until(
+      [&] {
+        fdds::PublicationMatchedStatus ps;
+        raw_writer->get_publication_matched_status(ps);
+        return ps.current_count > 0;
+      },
+      milliseconds(15000)));
+  // 8 bytes with an encapsulation the CDR reader refuses (first byte 1).
+  std::vector<unsigned char> bad_encapsulation = {0x01, 0x01, 0x00, 0x00, 0x01, 0x02, 0x03, 0x04};
+  // A valid message cut in half.
+  auto m = to_msg(test::random_cartpole(62, 5));
+  msg::PolicyPubSubType real_type;
+  eprosima::fastrtps::rtps::SerializedPayload_t full(real_type.getSerializedSizeProvider(&m)());
+  ASSERT_TRUE(real_type.serialize(&m, &full));
+  std::vector<unsigned char> truncated(full.data, full.data + full.length / 2);
+  raw_writer->write(&bad_encapsulation);
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.status.rejections() >= rejections_before + 1; },
+                          milliseconds(10000)))
+      << child.stderr_text();
+  raw_writer->write(&truncated);
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.status.rejections() >= rejections_before + 2; },
+                          milliseconds(10000)))
+      << child.stderr_text();
+  EXPECT_NE(peer.status.last_rejection_reason().to_string().find("malformed"), std::string::npos)
+      << peer.status.last_rejection_reason().to_string();
+  EXPECT_EQ(peer.status.active_version(), 1u);
+  EXPECT_EQ(peer.status.state(), msg::RUNNING);
+
+  // The next valid policy goes through.
+  peer.publish(test::random_cartpole(63, 6));
+  got.clear();
+  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return !got.empty() && got.back().policy_version() == 6; },
+                          milliseconds(10000)))
+      << child.stderr_text();
   child.signal(SIGTERM);
   EXPECT_EQ(child.wait(milliseconds(10000)), 0) << child.stderr_text();
   std::filesystem::remove_all(dir);

@@ -128,6 +128,21 @@ TEST(HilScenario, BadInputNamesTheKeyAndTheReason) {
   }
 }
 
+// Found by tests/fuzz (fuzz_scenario_toml): 2^32 watchdog periods were narrowed to 0,
+// which the runner then used to analyse the recording.
+TEST(HilScenario, WatchdogPeriodsBeyondIntAreRefusedNotWrapped) {
+  const std::string m = kMinimal;
+  try {
+    parse_scenario(m + "[controller]\nwatchdog_periods = 4294967296\n", "t.toml", "/b");
+    ADD_FAILURE() << "accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.watchdog_periods: 4294967296 exceeds 2147483647"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(parse_scenario(m + "[controller]\nwatchdog_periods = 2147483647\n", "t.toml", "/b").watchdog_periods,
+            2147483647);
+}
+
 // Which start is the default: the runner's reset commands, unless they cannot work.
 TEST(HilScenario, EpisodesStartOnCommandByDefaultExceptWithAPlantRestart) {
   EXPECT_TRUE(parse_scenario(kMinimal, "t.toml", "/b").episodes_on_command);

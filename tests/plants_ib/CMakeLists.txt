@@ -1,6 +1,6 @@
-# Tests of the Industrial Benchmark port (plants/ib). Golden data from the shared
-# reference folder beside the repository.
-set(IB_GOLDEN_DIR "${PROJECT_SOURCE_DIR}/../shared/reference/ib/golden")
+# Tests of the Industrial Benchmark port (plants/ib). The golden trajectories (golden/,
+# from the reference implementation) are in the repository, so that any clone passes.
+set(IB_GOLDEN_DIR "${CMAKE_CURRENT_SOURCE_DIR}/golden")
 
 add_executable(plants_ib_tests
   ib_random_test.cpp
@@ -17,11 +17,13 @@ target_link_libraries(plants_ib_tests PRIVATE fuzzyrl::plants GTest::gtest GTest
 gtest_discover_tests(plants_ib_tests DISCOVERY_TIMEOUT 60)
 
 # The `fuzzyrl ib-replay` command, run as a real process.
-add_executable(plants_ib_cli_tests ib_cli_test.cpp)
-fuzzyrl_warnings(plants_ib_cli_tests)
-add_dependencies(plants_ib_cli_tests fuzzyrl)
-target_compile_definitions(plants_ib_cli_tests PRIVATE
-  FUZZYRL_IB_GOLDEN_DIR="${IB_GOLDEN_DIR}"
-  FUZZYRL_CLI="$<TARGET_FILE:fuzzyrl>")
-target_link_libraries(plants_ib_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
-gtest_discover_tests(plants_ib_cli_tests DISCOVERY_TIMEOUT 60)
+if(TARGET fuzzyrl)
+  add_executable(plants_ib_cli_tests ib_cli_test.cpp)
+  fuzzyrl_warnings(plants_ib_cli_tests)
+  add_dependencies(plants_ib_cli_tests fuzzyrl)
+  target_compile_definitions(plants_ib_cli_tests PRIVATE
+    FUZZYRL_IB_GOLDEN_DIR="${IB_GOLDEN_DIR}"
+    FUZZYRL_CLI="$<TARGET_FILE:fuzzyrl>")
+  target_link_libraries(plants_ib_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(plants_ib_cli_tests DISCOVERY_TIMEOUT 60)
+endif()

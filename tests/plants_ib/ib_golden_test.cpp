@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "plants/ib/ib_golden.hpp"
@@ -136,6 +138,36 @@ TEST(PlantsIbGoldenReplay, MissingAndExtraDrawsAreReported) {
 TEST(PlantsIbGoldenReplay, BernoulliValueMustBeZeroOrOne) {
   IbReplayRandom rng({{IbDrawKind::kBernoulli, 0.5, 7}});
   EXPECT_THROW(rng.bernoulli(0.3), IbReplayError);
+}
+
+// The in-memory readers (what tests/fuzz drives) read what the file readers read, and
+// skip a UTF-8 byte-order mark: a manifest starting with one reported "required column
+// 'file' is missing".
+TEST(PlantsIbGoldenStreams, StreamReadersMatchTheFileReadersAndSkipAByteOrderMark) {
+  std::ifstream golden(golden_path("ib_p050_edge.csv"));
+  std::string header, row0, row1;
+  std::getline(golden, header);
+  std::getline(golden, row0);
+  std::getline(golden, row1);
+  std::istringstream with_bom("\xEF\xBB\xBF" + header + "\n" + row0 + "\n" + row1 + "\n");
+  const IbGoldenFile file = read_ib_golden(with_bom, "g.csv");
+  ASSERT_EQ(file.rows.size(), 2u);
+  EXPECT_EQ(file.path, "g.csv");
+  const IbGoldenFile from_file = read_ib_golden(golden_path("ib_p050_edge.csv"));
+  EXPECT_EQ(file.rows[1].state, from_file.rows[1].state);
+  std::istringstream empty("");
+  EXPECT_THROW(read_ib_golden(empty, "g.csv"), IbFormatError);
+
+  std::ifstream manifest(golden_path("manifest.csv"));
+  std::stringstream text;
+  text << manifest.rdbuf();
+  std::istringstream manifest_with_bom("\xEF\xBB\xBF" + text.str());
+  const auto entry = find_ib_manifest_entry(manifest_with_bom, "m.csv", "ib_p050_edge.csv");
+  ASSERT_TRUE(entry.has_value());
+  EXPECT_EQ(entry->setpoint_initial, 50.0);
+  EXPECT_EQ(entry->env_seed, 3050u);
+  std::istringstream again(text.str());
+  EXPECT_FALSE(find_ib_manifest_entry(again, "m.csv", "ib_p051_none.csv").has_value());
 }
 
 }  // namespace

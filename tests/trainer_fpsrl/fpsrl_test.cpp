@@ -114,5 +114,16 @@ TEST(FpsrlTest, FeatureListsRoundTripAndBadFilesAreRefused) {
       "plant": "ib", "features": {"delta_v": ["v@1"], "delta_g": []}})")), std::runtime_error);
 }
 
+// The model reader's bug tests/fuzz found (fuzz_world_model), here too: a number beyond
+// the double range escaped as nlohmann's out_of_range instead of an error naming the file.
+TEST(FpsrlTest, FeatureListsWithANumberBeyondTheDoubleRangeAreRefusedNamingTheFile) {
+  try {
+    parse_feature_lists(R"({"format": "fuzzyrl.features", "format_version": 1e999})", "f.json");
+    FAIL() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("f.json: a number is out of the double range"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace fuzzyrl::trainer

@@ -1,5 +1,6 @@
 // Networks: training reduces the error, fused inference matches, JSON is bit-exact.
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -126,6 +127,27 @@ TEST(Mlp, JsonRejectsWrongShapes) {
   nlohmann::json k = network_to_json(net);
   k["in_scale"][0] = "x";
   EXPECT_THROW(network_from_json(k, "m.json"), std::runtime_error);
+}
+
+// Found by tests/fuzz (fuzz_world_model): a weight of 1e300 is finite as a double but
+// became inf as the float the network runs in, and the model written back held null.
+TEST(Mlp, JsonRejectsValuesBeyondTheFloatRange) {
+  const Network net = make_network(3, {4}, 1, OutputKind::kLinear, 1);
+  for (const double big : {1e300, -1e39, 3.5e38}) {
+    nlohmann::json j = network_to_json(net);
+    j["layers"][0]["weight"][2] = big;
+    try {
+      network_from_json(j, "m.json");
+      ADD_FAILURE() << big << " accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("m.json: layers[0].weight[2]: "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("is out of the float range"), std::string::npos) << e.what();
+    }
+  }
+  // The largest float itself still reads.
+  nlohmann::json j = network_to_json(net);
+  j["layers"][0]["weight"][2] = static_cast<double>(std::numeric_limits<float>::max());
+  EXPECT_EQ(network_from_json(j, "m.json").layers[0].weight(0, 2), std::numeric_limits<float>::max());
 }
 
 TEST(Mlp, TrainingRefusesNonFiniteData) {

@@ -187,6 +187,24 @@ TEST(WorldModel, BadModelFilesAreRefusedWithAReason) {
             std::string::npos);
 }
 
+// Found by tests/fuzz (fuzz_world_model): a number beyond the double range escaped as
+// nlohmann's out_of_range, a message naming neither the file nor what is wrong.
+TEST(WorldModel, NumberBeyondTheDoubleRangeIsRefusedNamingTheFile) {
+  std::string text = world_model_to_json(cart_model());
+  text.insert(text.rfind('}'), R"(, "huge": 1e999)");
+  try {
+    parse_world_model(text, "m.json");
+    FAIL() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("m.json: a number is out of the double range"), std::string::npos) << e.what();
+  }
+  // A weight finite as a double but beyond the float range the networks run in.
+  nlohmann::json j = nlohmann::json::parse(world_model_to_json(cart_model()));
+  j["networks"]["goal"]["layers"][0]["weight"][0] = 1e300;
+  EXPECT_NE(error_of([&] { parse_world_model(j.dump(), "m.json"); }).find("networks.goal: layers[0].weight[0]: 1e+300 is out of the float range"),
+            std::string::npos);
+}
+
 TEST(WorldModel, CartpoleRewardModesAndSupport) {
   const WorldModel& m = cart_model();
   const nlohmann::json opt = m.options_json();

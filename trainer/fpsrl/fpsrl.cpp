@@ -72,13 +72,20 @@ FeatureLists read_feature_lists(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot open the feature list file");
   std::stringstream text;
   text << in.rdbuf();
+  return parse_feature_lists(text.str(), path);
+}
+
+FeatureLists parse_feature_lists(const std::string& text, const std::string& path) {
   nlohmann::json j;
   try {
-    j = policy::parse_bounded_json(text.str());
+    j = policy::parse_bounded_json(text);
   } catch (const policy::JsonTooDeep& e) {
     throw std::runtime_error(path + ": " + e.what());
   } catch (const nlohmann::json::parse_error& e) {
     throw std::runtime_error(path + ": not JSON: " + e.what());
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number such as 1e999 that overflows a double (as fuzz_world_model found in model files).
+    throw std::runtime_error(path + ": a number is out of the double range: " + e.what());
   }
   const auto field = [&](const char* name) -> const nlohmann::json& {
     if (!j.is_object() || !j.contains(name)) throw std::runtime_error(path + ": " + name + ": missing");

@@ -70,6 +70,8 @@ struct FeatureLists {
 // Throws std::runtime_error "PATH: field: reason" for a missing/other-format file,
 // an unknown action or input name, or a missing action.
 FeatureLists read_feature_lists(const std::string& path);
+// The same from the file's text; `path` names it in messages.
+FeatureLists parse_feature_lists(const std::string& text, const std::string& path);
 void write_feature_lists(const FeatureLists& lists, const std::string& path);
 
 }  // namespace fuzzyrl::trainer

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -347,6 +348,11 @@ VectorF floats_from_json(const nlohmann::json& a, Eigen::Index n, const std::str
     if (!a[i].is_number()) bad(where, path + "[" + std::to_string(i) + "]", "not a number");
     const double d = a[i].get<double>();
     if (!std::isfinite(d)) bad(where, path + "[" + std::to_string(i) + "]", "not finite");
+    // The networks run in float: 1e300 became inf there, and the file written back
+    // held null (found by tests/fuzz, fuzz_world_model).
+    if (std::abs(d) > static_cast<double>(std::numeric_limits<float>::max())) {
+      bad(where, path + "[" + std::to_string(i) + "]", a[i].dump() + " is out of the float range");
+    }
     v(static_cast<Eigen::Index>(i)) = static_cast<float>(d);
   }
   return v;

@@ -698,6 +698,9 @@ std::unique_ptr<WorldModel> parse_world_model(const std::string& text, const std
     throw std::runtime_error(where + ": " + e.what());
   } catch (const nlohmann::json::parse_error& e) {
     throw std::runtime_error(where + ": not a complete JSON document (truncated?): " + e.what());
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number such as 1e999 that overflows a double (found by tests/fuzz, fuzz_world_model).
+    throw std::runtime_error(where + ": a number is out of the double range: " + e.what());
   }
   if (!j.is_object()) throw std::runtime_error(where + ": not a JSON object");
   if (!j.contains("format") || !j["format"].is_string() || j["format"] != kModelFormat) {
