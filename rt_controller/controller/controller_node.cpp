@@ -77,7 +77,7 @@ struct ControllerNode::Dds {
       : observation_listener([&node](fdds::DataReader* r) {
           msg::Observation sample;
           fdds::SampleInfo info;
-          // A malformed sample arrives zeroed (plant 0) and is counted as rejected.
+          // A malformed sample never gets here: its Tolerant type makes Fast DDS drop it.
           while (r->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
             if (info.valid_data) node.on_observation_sample(&sample);
           }

@@ -11,8 +11,9 @@
 // (idl/tolerant_type.hpp): a sample that fails to deserialize, truncated or with a bad
 // encapsulation (the generated code threw BadParamException out of take_next_sample()
 // for those, and 8 bytes on fuzzyrl/policy ended fuzzyrl-controller: the regression
-// seeds regress_bad_encapsulation*.cdr), arrives as a default message marked malformed,
-// which the controller records as a rejection. Anything thrown is a bug now.
+// seeds regress_bad_encapsulation*.cdr), becomes a default message marked malformed
+// and deserialize() returns false: Fast DDS drops it, and the controller records a
+// rejection through the type's callback. Anything thrown is a bug now.
 // A sample is then refused by from_msg (std::invalid_argument) or by the intake (a
 // Rejection), or admitted; an admitted policy computes finite actions in range
 // (fuzz_check.hpp), converts back to a message, and is also a valid policy file.
