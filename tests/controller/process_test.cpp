@@ -403,6 +403,28 @@ TEST(ControllerProcess, BoundedRunStopsByItself) {
   std::filesystem::remove_all(dir);
 }
 
+// Publishes a first policy (version 1) from `peer`, starts the controller on `domain` and
+// drives observations until the controller runs that policy. The caller ASSERTs on the
+// result (its message holds the controller's log) and owns the process.
+testing::AssertionResult start_running_v1(TestPeer& peer, int domain, const std::filesystem::path& dir,
+                                          std::uint64_t seed, std::unique_ptr<Child>& child, std::uint64_t& seq,
+                                          std::vector<msg::Action>& got) {
+  const auto config = write_config(dir, "");
+  peer.publish(test::random_cartpole(seed, 1));
+  child = std::make_unique<Child>(std::vector<std::string>{FUZZYRL_CONTROLLER_EXE, "--config", config.string(),
+                                                           "--domain", std::to_string(domain), "--seconds", "60"},
+                                  dir / "stderr.txt");
+  if (!child->started()) return testing::AssertionFailure() << "the controller did not start";
+  if (!wait_until([&] { return peer.matched(); }, milliseconds(15000))) {
+    return testing::AssertionFailure() << "no match within 15 s\n" << child->stderr_text();
+  }
+  if (!drive_until(peer, seq, got, [&] { return peer.have_status && peer.status.active_version() == 1; },
+                   milliseconds(10000))) {
+    return testing::AssertionFailure() << "version 1 not active within 10 s\n" << child->stderr_text();
+  }
+  return testing::AssertionSuccess();
+}
+
 // A participant that only writes policies: the legitimate trainer, or an intruder.
 struct PolicyWriter {
   fdds::TypeSupport policy_type{new msg::PolicyPubSubType()};
@@ -440,19 +462,12 @@ TEST(ControllerProcess, OnlyPermittedRolesCanSwapThePolicy) {
   const auto intruder = dir / "intruder";
   const std::string make = std::string(FUZZYRL_SOURCE_DIR) + "/tools/dds-security intruder '" + intruder.string() + "'";
   ASSERT_EQ(std::system(make.c_str()), 0) << make;
-  const auto config = write_config(dir, "");
   TestPeer peer(domain);  // the bench role: plant and monitor
-  const auto p1 = test::random_cartpole(41, 1);
-  peer.publish(p1);
-  Child child({FUZZYRL_CONTROLLER_EXE, "--config", config.string(), "--domain", std::to_string(domain), "--seconds", "60"},
-              dir / "stderr.txt");
-  ASSERT_TRUE(child.started());
-  ASSERT_TRUE(wait_until([&] { return peer.matched(); }, milliseconds(15000))) << child.stderr_text();
+  std::unique_ptr<Child> controller;
   std::uint64_t seq = 0;
   std::vector<msg::Action> got;
-  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.have_status && peer.status.active_version() == 1; },
-                          milliseconds(10000)))
-      << child.stderr_text();
+  ASSERT_TRUE(start_running_v1(peer, domain, dir, 41, controller, seq, got));
+  Child& child = *controller;
   const auto rejections_before = peer.status.rejections();
 
   // The plant's own permissions refuse it the policy topic at once.
@@ -528,19 +543,12 @@ class RawPolicyBytes : public msg::PolicyPubSubType {
 TEST(ControllerProcess, MalformedPolicySamplesAreRejectedAndTheControllerKeepsRunning) {
   const int domain = 176;
   const auto dir = temp_dir("malformed");
-  const auto config = write_config(dir, "");
   TestPeer peer(domain);
-  const auto p1 = test::random_cartpole(61, 1);
-  peer.publish(p1);
-  Child child({FUZZYRL_CONTROLLER_EXE, "--config", config.string(), "--domain", std::to_string(domain), "--seconds", "60"},
-              dir / "stderr.txt");
-  ASSERT_TRUE(child.started());
-  ASSERT_TRUE(wait_until([&] { return peer.matched(); }, milliseconds(15000))) << child.stderr_text();
+  std::unique_ptr<Child> controller;
   std::uint64_t seq = 0;
   std::vector<msg::Action> got;
-  ASSERT_TRUE(drive_until(peer, seq, got, [&] { return peer.have_status && peer.status.active_version() == 1; },
-                          milliseconds(10000)))
-      << child.stderr_text();
+  ASSERT_TRUE(start_running_v1(peer, domain, dir, 61, controller, seq, got));
+  Child& child = *controller;
   const auto rejections_before = peer.status.rejections();
 
   // Its own participant: the test peer has the real policy type under the same name.
