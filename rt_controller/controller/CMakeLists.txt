@@ -10,6 +10,7 @@ add_library(fuzzyrl_controller STATIC
   config.cpp
   policy_intake.cpp
   policy_msg.cpp
+  shadow_gate.cpp
   controller_node.cpp)
 add_library(fuzzyrl::controller ALIAS fuzzyrl_controller)
 fuzzyrl_warnings(fuzzyrl_controller)

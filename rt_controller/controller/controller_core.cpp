@@ -62,6 +62,10 @@ ControllerCore::ControllerCore(CoreOptions options)
     throw std::invalid_argument("controller core: bumpless_max_step must be finite and >= 0");
   }
   watchdog_ns_ = options_.period_ns * options_.watchdog_periods;
+  for (std::size_t i = 0; i < action_count_; ++i) {
+    const auto& range = options_.spec->actions[i];
+    limit_margin_[i] = 1e-3 * (range.high - range.low);
+  }
 }
 
 bool ControllerCore::cycle(std::int64_t now_ns) noexcept {
@@ -75,6 +79,7 @@ bool ControllerCore::cycle(std::int64_t now_ns) noexcept {
     if (options_.bumpless_max_step > 0.0 && have_previous_action_) bumpless_remaining_ = options_.bumpless_actions;
   }
   const ActivePolicy* active = slot_.active();
+  update_shadow_slot(now_ns);
 
   // A new sample is a new (episode, seq) pair; the buffer's own "new" flag alone
   // would also count a re-sent sample.
@@ -112,6 +117,7 @@ bool ControllerCore::cycle(std::int64_t now_ns) noexcept {
     if (evaluate_policy(*active)) {
       apply_bumpless_limit();
       push_action(obs, now_ns, active->version, false);
+      evaluate_shadow();  // after the action is on its way: the shadow never delays it
       return true;
     }
     counters_.invalid_actions.fetch_add(1, std::memory_order_relaxed);
@@ -144,6 +150,50 @@ bool ControllerCore::evaluate_policy(const ActivePolicy& active) noexcept {
 }
 
 void ControllerCore::set_safe_action() noexcept { action_ = safe_action_; }
+
+void ControllerCore::update_shadow_slot(std::int64_t now_ns) noexcept {
+  if (shadow_slot_.take_up()) {
+    counters_.shadow_version.store(shadow_slot_.active()->version, std::memory_order_relaxed);
+    counters_.shadow_since_ns.store(now_ns, std::memory_order_relaxed);
+    counters_.shadow_cycles.store(0, std::memory_order_relaxed);
+    counters_.shadow_nonfinite.store(0, std::memory_order_relaxed);
+  }
+  const ActivePolicy* shadow = shadow_slot_.active();
+  const ActivePolicy* active = slot_.active();
+  if (shadow == nullptr || active == nullptr || shadow->version > active->version) return;
+  // The active policy reached the shadow's version: promoted (equal) or overtaken.
+  const bool promoted = shadow->version == active->version;
+  if (!shadow_slot_.retire_active()) return;  // retire ring full: next cycle
+  if (promoted) counters_.shadow_promotions.fetch_add(1, std::memory_order_relaxed);
+  counters_.shadow_version.store(0, std::memory_order_relaxed);
+}
+
+void ControllerCore::evaluate_shadow() noexcept {
+  const ActivePolicy* shadow = shadow_slot_.active();
+  if (shadow == nullptr) return;
+  const std::int64_t start = options_.clock_ns != nullptr ? options_.clock_ns() : 0;
+  shadow->compiled.evaluate(window_.inputs(), std::span<double>(shadow_action_.data(), action_count_));
+  const std::int64_t end = options_.clock_ns != nullptr ? options_.clock_ns() : 0;
+  ShadowRecord r;
+  r.version = shadow->version;
+  r.exec_ns = end - start;
+  for (std::size_t i = 0; i < action_count_; ++i) {
+    const double v = shadow_action_[i];
+    if (!std::isfinite(v)) {
+      r.nonfinite = true;
+      continue;
+    }
+    r.diff = std::max(r.diff, std::abs(v - action_[i]));
+    const auto& range = options_.spec->actions[i];
+    if (v <= range.low + limit_margin_[i] || v >= range.high - limit_margin_[i]) r.at_limit = true;
+  }
+  if (r.nonfinite) {
+    r.diff = 0.0;
+    counters_.shadow_nonfinite.fetch_add(1, std::memory_order_relaxed);
+  }
+  counters_.shadow_cycles.fetch_add(1, std::memory_order_relaxed);
+  if (!shadow_records_.try_push(r)) counters_.shadow_records_dropped.fetch_add(1, std::memory_order_relaxed);
+}
 
 void ControllerCore::apply_bumpless_limit() noexcept {
   if (bumpless_remaining_ <= 0) return;

@@ -5,14 +5,22 @@
 // A cycle: take up an offered policy (cycle boundary) -> read the newest observation
 // -> if it is a new sample and finite, advance the history window -> watchdog ->
 // evaluate the active policy (single state) or the safe action -> push the action to
-// the writer ring (when there is a new observation, or every cycle if configured).
+// the writer ring (when there is a new observation, or every cycle if configured)
+// -> when a shadow policy is installed and the active policy answered, evaluate the
+// shadow on the same inputs and record how far its action is from the one sent (its
+// action never leaves the core).
+//
+// The shadow slot is a second PolicySlot with the same hand-over. A shadow whose
+// version the active policy reaches (it was promoted, or overtaken) is retired at
+// that cycle boundary.
 //
 // Thread contract:
 //  - write_observation(): the one DDS reader thread;
 //  - cycle(): the one real-time thread; real-time safe (no allocation, no lock, no
 //    syscall except a non-blocking futex wake of the writer thread when it sleeps);
-//  - slot().offer()/collect(), pop_action(), wait_action(), counters(): non-RT
-//    threads (offer/collect on one thread, the action side on one thread).
+//  - slot()/shadow_slot() offer()/collect(), pop_action(), wait_action(),
+//    pop_shadow_record(), counters(): non-RT threads (offer/collect on one thread,
+//    the action side on one thread, shadow records on one thread).
 // The constructor allocates and throws std::invalid_argument naming the bad option.
 #include <array>
 #include <atomic>
@@ -48,6 +56,9 @@ struct CoreOptions {
   bool publish_every_cycle = false;         // false: one action per new observation
   double bumpless_max_step = 0.0;           // > 0: max action change per action after a swap
   int bumpless_actions = 0;                 // how many actions after a swap are rate limited
+  // Clock for the shadow evaluation's execution time (CLOCK_MONOTONIC ns, real-time
+  // safe); nullptr: not measured (records carry 0).
+  std::int64_t (*clock_ns)() noexcept = nullptr;
 };
 
 // Counters the RT thread updates (relaxed atomics) and other threads read.
@@ -63,11 +74,20 @@ struct CoreCounters {
   std::atomic<std::uint64_t> last_swap_version{0};
   std::atomic<std::int64_t> last_swap_ns{0};
   std::atomic<std::uint8_t> state{static_cast<std::uint8_t>(State::kStarting)};
+  // The shadow slot: its version (0: empty), when it was taken up, and per version
+  // evaluations and non-finite outputs (reset when a new shadow is taken up).
+  std::atomic<std::uint64_t> shadow_version{0};
+  std::atomic<std::int64_t> shadow_since_ns{0};
+  std::atomic<std::uint64_t> shadow_cycles{0};
+  std::atomic<std::uint64_t> shadow_nonfinite{0};
+  std::atomic<std::uint64_t> shadow_promotions{0};  // shadows whose version became the active one
+  std::atomic<std::uint64_t> shadow_records_dropped{0};  // shadow ring full: record not kept
 };
 
 class ControllerCore {
  public:
   static constexpr std::size_t kActionRingCapacity = 1024;
+  static constexpr std::size_t kShadowRingCapacity = 8192;
 
   explicit ControllerCore(CoreOptions options);
   ControllerCore(const ControllerCore&) = delete;
@@ -80,8 +100,11 @@ class ControllerCore {
   // action was pushed to the writer ring.
   bool cycle(std::int64_t now_ns) noexcept;
 
-  // Policy thread: the hand-over slot.
+  // Policy thread: the hand-over slot, and the shadow slot beside it.
   PolicySlot<ActivePolicy>& slot() { return slot_; }
+  PolicySlot<ActivePolicy>& shadow_slot() { return shadow_slot_; }
+  // Statistics thread: the next shadow evaluation record, if any.
+  bool pop_shadow_record(ShadowRecord& out) noexcept { return shadow_records_.try_pop(out); }
 
   // Writer thread: next action, if any.
   bool pop_action(ActionSample& out) noexcept { return actions_.try_pop(out); }
@@ -103,6 +126,11 @@ class ControllerCore {
   // Fills action_ with the active policy's output; false when it is not finite.
   bool evaluate_policy(const ActivePolicy& active) noexcept;
   void set_safe_action() noexcept;
+  // Cycle boundary: takes up an offered shadow, retires one the active version reached.
+  void update_shadow_slot(std::int64_t now_ns) noexcept;
+  // Evaluates the shadow (if any) on the window the active policy just answered and
+  // records its difference to the sent action_.
+  void evaluate_shadow() noexcept;
   void apply_bumpless_limit() noexcept;
   void push_action(const ObservationSample& obs, std::int64_t now_ns, std::uint64_t version, bool hold) noexcept;
 
@@ -113,7 +141,9 @@ class ControllerCore {
 
   LatestValue<ObservationSample> latest_;
   PolicySlot<ActivePolicy> slot_;
+  PolicySlot<ActivePolicy> shadow_slot_;
   SpscRing<ActionSample, kActionRingCapacity> actions_;
+  SpscRing<ShadowRecord, kShadowRingCapacity> shadow_records_;
   std::atomic<std::uint32_t> action_signal_{0};
   CoreCounters counters_;
 
@@ -127,6 +157,8 @@ class ControllerCore {
   State state_ = State::kStarting;
   std::array<double, kMaxActionValues> action_{};
   std::array<double, kMaxActionValues> previous_action_{};
+  std::array<double, kMaxActionValues> shadow_action_{};
+  std::array<double, kMaxActionValues> limit_margin_{};  // 0.1 % of each action's range width
   bool have_previous_action_ = false;
   int bumpless_remaining_ = 0;
 };

@@ -1,6 +1,8 @@
 #include "rt_controller/controller/controller_node.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <variant>
 
@@ -90,7 +92,7 @@ struct ControllerNode::Dds {
             if (!info.valid_data) continue;
             if (dds::last_sample_malformed()) continue;  // recorded by policy_type
             try {
-              node.enqueue_policy(from_msg(sample));
+              node.enqueue_policy(from_msg(sample), sample.shadow());
             } catch (const std::exception& e) {
               node.record_rejection(sample.version(), e.what());
             }
@@ -134,6 +136,7 @@ ControllerNode::ControllerNode(const ControllerConfig& config, std::function<voi
   o.publish_every_cycle = config_.publish_every_cycle;
   o.bumpless_max_step = config_.bumpless_max_step;
   o.bumpless_actions = config_.bumpless_actions;
+  o.clock_ns = &monotonic_ns;
   observation_trigger_ = config_.trigger == "observation";
   core_ = std::make_unique<ControllerCore>(o);
   loop_ = std::make_unique<PeriodicLoop>(o.period_ns);
@@ -255,22 +258,39 @@ void ControllerNode::on_observation_sample(const void* raw) {
   if (observation_trigger_) observation_signal_.post(s.received_ns);
 }
 
-void ControllerNode::enqueue_policy(policy::Policy p) {
+void ControllerNode::enqueue_policy(policy::Policy p, bool shadow) {
   {
     std::lock_guard<std::mutex> lock(policy_mutex_);
-    policy_queue_.push_back(std::move(p));
+    policy_queue_.push_back({std::move(p), shadow});
   }
   policy_cv_.notify_one();
 }
 
-void ControllerNode::admit_and_offer(const policy::Policy& p) {
-  auto result = intake_->admit(p, monotonic_ns());
+void ControllerNode::admit_and_offer(const policy::Policy& p, bool shadow) {
+  auto result = intake_->admit(p, monotonic_ns(), shadow ? PolicyIntake::Slot::kShadow : PolicyIntake::Slot::kActive);
   if (auto* r = std::get_if<Rejection>(&result)) {
-    record_rejection(r->version, r->reason);
+    record_rejection(r->version, shadow ? "shadow: " + r->reason : r->reason);
     return;
   }
+  if (shadow) log_("policy version " + std::to_string(p.version) + " installed in the shadow slot (it never acts)");
   // A policy offered but not yet taken up is replaced and freed here, off the RT thread.
-  core_->slot().offer(std::move(std::get<std::unique_ptr<ActivePolicy>>(result)));
+  auto& slot = shadow ? core_->shadow_slot() : core_->slot();
+  slot.offer(std::move(std::get<std::unique_ptr<ActivePolicy>>(result)));
+}
+
+void ControllerNode::drain_shadow_records() {
+  ShadowRecord r;
+  while (core_->pop_shadow_record(r)) {
+    if (r.version != shadow_stats_.version) {
+      shadow_stats_ = ShadowStats{};
+      shadow_stats_.version = r.version;
+    }
+    ++shadow_stats_.records;
+    if (r.at_limit) ++shadow_stats_.at_limit;
+    shadow_stats_.diff_sum += r.diff;
+    shadow_stats_.diff_micro.add(static_cast<std::int64_t>(std::llround(std::min(r.diff, 1e12) * 1e6)));
+    shadow_stats_.exec.add(r.exec_ns);
+  }
 }
 
 void ControllerNode::record_rejection(std::uint64_t version, const std::string& reason) {
@@ -295,7 +315,7 @@ void ControllerNode::policy_main() {
   using clock = std::chrono::steady_clock;
   const auto status_period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config_.status_rate_hz));
   auto next_status = clock::now() + status_period;
-  std::vector<policy::Policy> batch;
+  std::vector<IncomingPolicy> batch;
   while (true) {
     {
       std::unique_lock<std::mutex> lock(policy_mutex_);
@@ -303,9 +323,11 @@ void ControllerNode::policy_main() {
       batch.assign(std::make_move_iterator(policy_queue_.begin()), std::make_move_iterator(policy_queue_.end()));
       policy_queue_.clear();
     }
-    for (const auto& p : batch) admit_and_offer(p);
+    for (const auto& in : batch) admit_and_offer(in.policy, in.shadow);
     batch.clear();
     core_->slot().collect();
+    core_->shadow_slot().collect();
+    drain_shadow_records();
     CycleTiming t;
     while (loop_->pop_timing(t)) {
       lateness_.add(t.wake_ns - t.deadline_ns);
@@ -320,6 +342,7 @@ void ControllerNode::policy_main() {
     if (stop_.load()) break;
   }
   core_->slot().collect();
+  core_->shadow_slot().collect();
 }
 
 void ControllerNode::publish_status() {
@@ -344,6 +367,23 @@ void ControllerNode::publish_status() {
   s.invalid_observations(k.invalid_observations.load(std::memory_order_relaxed));
   s.invalid_actions(k.invalid_actions.load(std::memory_order_relaxed));
   s.actions_dropped(k.actions_dropped.load(std::memory_order_relaxed));
+  const std::uint64_t shadow = k.shadow_version.load(std::memory_order_relaxed);
+  s.shadow_version(shadow);
+  s.shadow_promotions(k.shadow_promotions.load(std::memory_order_relaxed));
+  if (shadow != 0) {
+    s.shadow_since_ns(k.shadow_since_ns.load(std::memory_order_relaxed));
+    s.shadow_cycles(k.shadow_cycles.load(std::memory_order_relaxed));
+    s.shadow_nonfinite(k.shadow_nonfinite.load(std::memory_order_relaxed));
+    const ShadowStats& st = shadow_stats_;
+    if (st.version == shadow && st.records > 0) {
+      s.shadow_diff_mean(st.diff_sum / static_cast<double>(st.records));
+      s.shadow_diff_p99(static_cast<double>(st.diff_micro.quantile(0.99)) * 1e-6);
+      s.shadow_diff_max(static_cast<double>(st.diff_micro.max()) * 1e-6);
+      s.shadow_limit_share(static_cast<double>(st.at_limit) / static_cast<double>(st.records));
+      s.shadow_exec_p99_us(us(st.exec.quantile(0.99)));
+      s.shadow_exec_max_us(us(st.exec.max()));
+    }
+  }
   {
     std::lock_guard<std::mutex> lock(policy_mutex_);
     s.last_rejected_version(last_rejected_version_);

@@ -6,6 +6,8 @@
 //   RT thread --SpscRing<ActionSample>--> writer thread --> action topic
 //   RT thread --SpscRing<CycleTiming>--> policy/status thread --> status topic
 //   policy topic listener --queue--> policy/status thread --PolicySlot--> RT thread
+//     (a message marked shadow goes to the shadow slot instead)
+//   RT thread --SpscRing<ShadowRecord>--> policy/status thread (the shadow's figures)
 //
 // Thread contract: construct, start(), stop() and destroy from one (main) thread.
 // The constructor creates the DDS participant via fuzzyrl::dds::make_participant()
@@ -70,8 +72,9 @@ class ControllerNode {
   void writer_main();
   void policy_main();
   void on_observation_sample(const void* sample);
-  void enqueue_policy(policy::Policy p);
-  void admit_and_offer(const policy::Policy& p);
+  void enqueue_policy(policy::Policy p, bool shadow);
+  void admit_and_offer(const policy::Policy& p, bool shadow);
+  void drain_shadow_records();
   // Counts a rejection and reports it in the status (also for messages that cannot be
   // read as a policy at all).
   void record_rejection(std::uint64_t version, const std::string& reason);
@@ -100,12 +103,27 @@ class ControllerNode {
 
   mutable std::mutex policy_mutex_;  // queue and rejection record, non-RT threads
   std::condition_variable policy_cv_;
-  std::deque<policy::Policy> policy_queue_;
+  struct IncomingPolicy {
+    policy::Policy policy;
+    bool shadow = false;
+  };
+  std::deque<IncomingPolicy> policy_queue_;
   std::uint64_t rejections_ = 0;
   std::uint64_t last_rejected_version_ = 0;
   std::string last_rejection_reason_;
 
   Histogram lateness_, exec_;  // policy/status thread
+
+  // The shadow's figures, of version shadow_stats_version_ (policy/status thread).
+  struct ShadowStats {
+    std::uint64_t version = 0;
+    std::uint64_t records = 0;
+    std::uint64_t at_limit = 0;
+    double diff_sum = 0.0;
+    Histogram diff_micro;  // |shadow - active| in millionths of an action unit
+    Histogram exec;
+  };
+  ShadowStats shadow_stats_;
 };
 
 }  // namespace fuzzyrl::controller

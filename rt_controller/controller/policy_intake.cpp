@@ -7,7 +7,7 @@
 namespace fuzzyrl::controller {
 
 std::variant<std::unique_ptr<ActivePolicy>, Rejection> PolicyIntake::admit(const policy::Policy& p,
-                                                                           std::int64_t now_ns) {
+                                                                           std::int64_t now_ns, Slot slot) {
   const auto reject = [&](std::string reason) { return Rejection{p.version, std::move(reason)}; };
   // Plant first: validating against the wrong spec would give a misleading reason.
   if (p.plant != spec_.name) {
@@ -15,6 +15,10 @@ std::variant<std::unique_ptr<ActivePolicy>, Rejection> PolicyIntake::admit(const
   }
   if (p.version <= highest_) {
     return reject("version: " + std::to_string(p.version) + " is not newer than " + std::to_string(highest_));
+  }
+  if (slot == Slot::kShadow && p.version <= highest_shadow_) {
+    return reject("version: shadow " + std::to_string(p.version) + " is not newer than shadow " +
+                  std::to_string(highest_shadow_));
   }
   if (auto error = policy::validation_error(p, spec_)) return reject(*error);
   auto active = std::make_unique<ActivePolicy>();
@@ -28,9 +32,20 @@ std::variant<std::unique_ptr<ActivePolicy>, Rejection> PolicyIntake::admit(const
     return reject("inputs: the policy reads lag " + std::to_string(lag) + ", the history window holds " +
                   std::to_string(window_depth_) + " steps (lags 0.." + std::to_string(window_depth_ - 1) + ")");
   }
+  std::vector<unsigned char> bytes;
+  active->compiled.append_bytes(bytes);
+  if (slot == Slot::kActive && p.version == highest_shadow_ && bytes != shadow_bytes_) {
+    return reject("promotion: version " + std::to_string(p.version) +
+                  " ran in shadow with other rules; publish a new version");
+  }
   active->version = p.version;
   active->offered_ns = now_ns;
-  highest_ = p.version;
+  if (slot == Slot::kShadow) {
+    highest_shadow_ = p.version;
+    shadow_bytes_ = std::move(bytes);
+  } else {
+    highest_ = p.version;
+  }
   return active;
 }
 

@@ -7,11 +7,13 @@
 //                        comes back to the caller and is freed by it
 //   RT:     take_up() -> pending.exchange(nullptr) at a cycle boundary; the previous
 //                        active object goes into the retire ring (never deleted here)
+//   RT:     retire_active() -> the active object goes into the retire ring, the slot
+//                        is empty (the shadow slot, when its candidate was promoted)
 //   non-RT: collect() -> pops and frees retired objects
 //
 // Whoever obtains a pointer from an exchange owns it, so no object is ever seen
 // half-published or freed while in use. Thread contract: offer()/collect() on one
-// non-RT thread (the same one); take_up()/active() on the RT thread only, real-time
+// non-RT thread (the same one); take_up()/retire_active()/active() on the RT thread only, real-time
 // safe (no allocation, no lock, no free). The destructor frees everything; call it
 // only when both threads have stopped.
 #include <atomic>
@@ -63,6 +65,16 @@ class PolicySlot {
     if (next == nullptr) return false;
     if (active_ != nullptr) retired_.try_push(active_);  // cannot fail: checked not full, one producer
     active_ = next;
+    return true;
+  }
+
+  // RT: retires the active object without a successor (the slot is then empty until
+  // the next offer is taken up); false when there is none or the retire ring is full
+  // (try again at a later cycle).
+  bool retire_active() noexcept {
+    if (active_ == nullptr || retired_.full()) return false;
+    retired_.try_push(active_);  // cannot fail: checked not full, one producer
+    active_ = nullptr;
     return true;
   }
 

@@ -43,6 +43,16 @@ struct CycleTiming {
   std::uint8_t trigger = 0;  // 0: deadline (timer), 1: observation posted (deadline_ns = post time)
 };
 
+// One evaluation of the shadow policy, from the real-time thread to the statistics
+// thread (the shadow's figures in the status are built from these).
+struct ShadowRecord {
+  std::uint64_t version = 0;
+  double diff = 0.0;          // max over actions of |shadow - active| (action units); 0 when non-finite
+  std::int64_t exec_ns = 0;   // the shadow evaluation alone
+  bool at_limit = false;      // an action within 0.1 % of the range width of its limit
+  bool nonfinite = false;     // an action was NaN or inf
+};
+
 // Controller states; the numbers are those of msg::ControllerState.
 enum class State : std::uint8_t { kStarting = 0, kRunning = 1, kHold = 2 };
 

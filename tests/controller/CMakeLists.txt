@@ -4,6 +4,7 @@ add_executable(controller_unit_tests
   lockfree_test.cpp
   core_test.cpp
   intake_test.cpp
+  shadow_test.cpp
   config_test.cpp)
 fuzzyrl_warnings(controller_unit_tests)
 target_link_libraries(controller_unit_tests PRIVATE fuzzyrl::controller GTest::gtest_main)

@@ -77,28 +77,38 @@ TEST(ControllerAlloc, CounterSeesAllocations) {
   EXPECT_GE(seen, 2);
 }
 
+// With `with_shadow`, the next active version first runs in the shadow slot for 150
+// cycles of each 500 and is then promoted (the shadow retired at that boundary).
 void run_cycles(const CoreOptions& options, std::vector<policy::Policy> policies,
-                const std::function<ObservationSample(std::uint64_t)>& make_obs) {
+                const std::function<ObservationSample(std::uint64_t)>& make_obs, bool with_shadow = false) {
   ControllerCore core(options);
   // Compiled before counting: building a policy allocates, swapping it in must not.
-  std::vector<std::unique_ptr<ActivePolicy>> ready;
+  std::vector<std::unique_ptr<ActivePolicy>> ready, shadows;
   for (const auto& p : policies) ready.push_back(test::make_active(p));
+  for (const auto& p : policies) shadows.push_back(with_shadow ? test::make_active(p) : nullptr);
   std::size_t next_policy = 0;
   core.slot().offer(std::move(ready[next_policy++]));
   std::int64_t t = 0;
   ActionSample a;
+  ShadowRecord r;
   auto step = [&](std::uint64_t i, bool counted) {
     // Every third cycle a new observation; every 500 a swap; a gap of 20 cycles
     // without data every 2000 (HOLD and back).
     const bool gap = (i % 2000) >= 1980;
     if (!gap && i % 3 == 0) core.write_observation(make_obs(i / 3 + 1));
+    if (with_shadow && i % 500 == 100 && next_policy < shadows.size()) {
+      core.shadow_slot().offer(std::move(shadows[next_policy]));
+    }
     if (i % 500 == 250 && next_policy < ready.size()) core.slot().offer(std::move(ready[next_policy++]));
     if (counted) g_counting = true;
     core.cycle(t += options.period_ns);
     g_counting = false;
     while (core.pop_action(a)) {
     }
+    while (core.pop_shadow_record(r)) {
+    }
     core.slot().collect();
+    core.shadow_slot().collect();
   };
   for (std::uint64_t i = 0; i < 1000; ++i) step(i, false);  // warm-up
   g_allocations = 0;
@@ -108,6 +118,10 @@ void run_cycles(const CoreOptions& options, std::vector<policy::Policy> policies
   EXPECT_EQ(g_frees.load(), 0) << "frees in 10,000 cycles";
   EXPECT_GE(core.counters().swaps.load(), 10u) << "swaps happened while counting";
   EXPECT_GE(core.counters().hold_entries.load(), 3u) << "HOLD was entered while counting";
+  if (with_shadow) {
+    EXPECT_GE(core.counters().shadow_promotions.load(), 10u) << "shadows were promoted while counting";
+    EXPECT_GT(core.counters().shadow_cycles.load(), 0u);
+  }
 }
 
 TEST(ControllerAlloc, CartpoleCyclesAllocateNothing) {
@@ -116,7 +130,13 @@ TEST(ControllerAlloc, CartpoleCyclesAllocateNothing) {
   run_cycles(test::cartpole_options(), policies, [](std::uint64_t s) { return test::cartpole_obs(s); });
 }
 
-TEST(ControllerAlloc, IbCyclesWithFullWindowAllocateNothing) {
+TEST(ControllerAlloc, CyclesWithAShadowPolicyAllocateNothing) {
+  std::vector<policy::Policy> policies;
+  for (std::uint64_t v = 1; v <= 30; ++v) policies.push_back(test::random_cartpole(v, v));
+  run_cycles(test::cartpole_options(), policies, [](std::uint64_t s) { return test::cartpole_obs(s); }, true);
+}
+
+TEST(ControllerAlloc, IbCyclesWithFullWindowAndShadowAllocateNothing) {
   CoreOptions o;
   o.spec = &policy::ib_spec();
   o.observation_values = 6;
@@ -137,7 +157,7 @@ TEST(ControllerAlloc, IbCyclesWithFullWindowAllocateNothing) {
     obs.valid = true;
     for (std::size_t j = 0; j < 6; ++j) obs.values[j] = 10.0 * static_cast<double>(j) + 0.01 * static_cast<double>(s % 100);
     return obs;
-  });
+  }, /*with_shadow=*/true);
 }
 
 TEST(ControllerAlloc, PeriodicLoopAllocatesNothing) {
