@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -124,6 +125,7 @@ class Runner {
     report_["run_dir"] = dir_;
     report_["domain"] = o_.domain;
     report_["policy"] = {{"file", s_.policy_path}, {"version", policy_.version}};
+    if (s_.shadow.enabled) load_shadow_candidate();
     try {
       execute();
       report_["ok"] = error_.empty();
@@ -145,6 +147,8 @@ class Runner {
     write_controller_config();
     dds_ = std::make_unique<DdsNode>(o_.domain, "fuzzyrl-hil-runner", dds::Role::kHarness);
     policy_writer_ = &dds_->make_writer<msg::Policy>(dds::kPolicyTopic, EndpointQos{true, true, 1});
+    // Its own writer: the active one keeps offering the active policy to a restarted controller.
+    if (s_.shadow.enabled) shadow_writer_ = &dds_->make_writer<msg::Policy>(dds::kPolicyTopic, EndpointQos{true, true, 1});
     dds_->make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, EndpointQos{true, false, 16},
                                              [this](const msg::ControllerStatus& st) {
                                                std::lock_guard lock(status_.mutex);
@@ -397,8 +401,106 @@ class Runner {
         invalid_sent = true;
         publish_invalid_policy();
       }
+      if (s_.shadow.enabled && shadow_sent_ns_ == 0 && t >= s_.shadow.at_s) publish_shadow();
+      if (shadow_gate_ && shadow_gate_->verdict() == controller::ShadowGate::Verdict::kWaiting) step_shadow();
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
+  }
+
+  // [shadow]: the candidate, read before anything starts so that a bad file stops the
+  // run at once. Without a file, the scenario policy's rules as the next version.
+  void load_shadow_candidate() {
+    if (s_.shadow.policy_path.empty()) {
+      shadow_policy_ = policy_;
+      shadow_policy_.version = policy_.version + 1;
+      shadow_policy_.provenance_json = R"({"scenario":"shadow","rules":"the scenario policy's"})";
+      return;
+    }
+    try {
+      shadow_policy_ = policy::read_policy_file(s_.shadow.policy_path);
+    } catch (const std::exception& e) {
+      throw ScenarioError(s_.source + ": shadow.policy: " + e.what());
+    }
+    if (shadow_policy_.plant != s_.plant.name || shadow_policy_.version <= policy_.version) {
+      throw ScenarioError(s_.source + ": shadow.policy: '" + s_.shadow.policy_path + "' must be a " + s_.plant.name +
+                          " policy with a version above the scenario policy's " + std::to_string(policy_.version));
+    }
+  }
+
+  void publish_shadow() {
+    msg::Policy m = controller::to_msg(shadow_policy_);
+    m.shadow(true);
+    shadow_sent_ns_ = monotonic_ns();
+    shadow_gate_.emplace(shadow_policy_.version, *policy::find_plant_spec(s_.plant.name), s_.shadow.criteria, 0.0);
+    shadow_writer_->write(m);
+    event("publish", "shadow", "version " + std::to_string(shadow_policy_.version) + " as a shadow candidate");
+  }
+
+  // One look at the newest status; on the verdict, promote (or not) and report.
+  void step_shadow() {
+    const double t = static_cast<double>(monotonic_ns() - shadow_sent_ns_) / 1e9;
+    const auto st = status_.latest();
+    if (st) {
+      shadow_gate_->observe(*st, t);
+    } else {
+      shadow_gate_->tick(t);
+    }
+    const auto verdict = shadow_gate_->verdict();
+    if (verdict == controller::ShadowGate::Verdict::kWaiting) return;
+    reaction("shadow", controller::verdict_name(verdict), ms_between(shadow_sent_ns_, monotonic_ns()),
+             shadow_gate_->reason());
+    if (verdict == controller::ShadowGate::Verdict::kPassed && s_.shadow.promote) {
+      promote_sent_ns_ = monotonic_ns();
+      policy_writer_->write(controller::to_msg(shadow_policy_));
+      event("publish", "shadow", "version " + std::to_string(shadow_policy_.version) + " promoted to active");
+    }
+  }
+
+  // After the run: what the shadow showed, and from the plant's recording whether its
+  // version acted before the promotion (it must not: that is the harness's check).
+  void report_shadow() {
+    if (!s_.shadow.enabled) return;
+    nlohmann::json r{{"version", shadow_policy_.version}, {"promote", s_.shadow.promote},
+                     {"published", shadow_sent_ns_ != 0}, {"promoted", promote_sent_ns_ != 0}};
+    if (shadow_gate_) {
+      const auto& f = shadow_gate_->figures();
+      r["verdict"] = controller::verdict_name(shadow_gate_->verdict());
+      r["reason"] = shadow_gate_->reason();
+      r["figures"] = {{"cycles", f.cycles}, {"seconds", f.seconds}, {"nonfinite", f.nonfinite},
+                      {"diff_mean", f.diff_mean}, {"diff_p99", f.diff_p99}, {"diff_max", f.diff_max},
+                      {"limit_share", f.limit_share}, {"exec_p99_us", f.exec_p99_us}};
+    }
+    if (promote_sent_ns_ != 0) r["promoted_ms"] = ms_between(t_start_, promote_sent_ns_);
+    std::uint64_t acts = 0, acts_before = 0, acts_total = 0;
+    for (const auto& tag : plant_tags_) {
+      std::ifstream in(dir_ + "/" + recording_name(tag));
+      std::string line;
+      std::getline(in, line);
+      while (std::getline(in, line)) {
+        if (line.rfind("act,", 0) != 0) continue;
+        std::vector<std::string> f;
+        std::stringstream ss(line);
+        std::string item;
+        for (int i = 0; i < 10 && std::getline(ss, item, ','); ++i) f.push_back(item);
+        if (f.size() < 10) continue;
+        ++acts_total;
+        if (std::stoull(f[9]) != shadow_policy_.version) continue;
+        ++acts;
+        // An action arrives after the controller computed it, so one computed after the
+        // promotion was sent has a later stamp than the send.
+        if (promote_sent_ns_ == 0 || std::stoll(f[5]) < promote_sent_ns_) ++acts_before;
+      }
+    }
+    r["plant_actions"] = acts_total;
+    r["plant_actions_of_shadow_version"] = acts;
+    r["plant_actions_of_shadow_version_before_promotion"] = acts_before;
+    r["never_acted_in_shadow"] = acts_before == 0;
+    if (acts_before > 0) {
+      report_["ok"] = false;
+      report_["error"] = "the shadow version " + std::to_string(shadow_policy_.version) + " reached the plant " +
+                         std::to_string(acts_before) + " times before its promotion";
+    }
+    report_["shadow"] = r;
   }
 
   // A separate, short-lived writer: once the rejection is seen it is deleted, so the
@@ -531,10 +633,11 @@ class Runner {
       std::string prev;
       for (const auto& [t, st] : status_.samples) {
         std::ostringstream key;
-        key << state_name(st.state()) << st.active_version() << "/" << st.rejections();
+        key << state_name(st.state()) << st.active_version() << "/" << st.rejections() << "/" << st.shadow_version();
         if (key.str() != prev) {
           timeline.push_back({{"t_ms", ms_between(t_start_, t)}, {"state", state_name(st.state())},
-                              {"active_version", st.active_version()}, {"rejections", st.rejections()}});
+                              {"active_version", st.active_version()}, {"rejections", st.rejections()},
+                              {"shadow_version", st.shadow_version()}});
           prev = key.str();
         }
       }
@@ -550,7 +653,10 @@ class Runner {
                 {"exec_us", {{"p50", st.exec_p50_us()}, {"p99", st.exec_p99_us()}, {"max", st.exec_max_us()}}},
                 {"rejections", st.rejections()},
                 {"last_rejected_version", st.last_rejected_version()},
-                {"last_rejection_reason", st.last_rejection_reason()}};
+                {"last_rejection_reason", st.last_rejection_reason()},
+                {"shadow_version", st.shadow_version()},
+                {"shadow_cycles", st.shadow_cycles()},
+                {"shadow_promotions", st.shadow_promotions()}};
       }
     }
     report_["controller"] = {{"last_status", last}, {"timeline", timeline}, {"status_samples", status_.size()}};
@@ -593,6 +699,7 @@ class Runner {
     report_["accounting"] = accounting;
     report_["monitor_observations"] = monitored_.load();
     if (s_.verify_lockstep && error_.empty()) verify_lockstep();
+    report_shadow();
   }
 
   RolloutSpec reference_spec() const {
@@ -692,6 +799,11 @@ class Runner {
   std::int64_t t_start_ = monotonic_ns();
   std::int64_t first_plant_spawn_ns_ = 0;
 
+  policy::Policy shadow_policy_;
+  std::optional<controller::ShadowGate> shadow_gate_;
+  std::int64_t shadow_sent_ns_ = 0;
+  std::int64_t promote_sent_ns_ = 0;
+
   StatusLog status_;
   std::size_t status_seen_before_ = 0;
   std::atomic<std::int64_t> first_obs_ns_{0};
@@ -710,6 +822,7 @@ class Runner {
   std::vector<std::string> plant_tags_;
   std::unique_ptr<DdsNode> dds_;  // last: destroyed first, before the state its callbacks touch
   Writer<msg::Policy>* policy_writer_ = nullptr;
+  Writer<msg::Policy>* shadow_writer_ = nullptr;
   Writer<msg::PlantCommand>* command_writer_ = nullptr;
   Reader<msg::Observation>* monitor_ = nullptr;
 };

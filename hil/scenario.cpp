@@ -215,7 +215,7 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
   check_keys(t,
              {"name", "plant", "mode", "period", "steps", "episodes", "duration", "seed", "policy", "start_states",
               "start_from", "discovery_timeout", "timeout", "verify_lockstep", "compare_lockstep", "episode_start", "ib",
-              "controller", "faults"},
+              "controller", "faults", "shadow"},
              source, "");
   s.name = text(t, "name", s.name, source, "");
   check_name(s.name, source);
@@ -273,6 +273,29 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
     s.controller_toml = os.str();
   }
   if (const auto* f = subtable(t, "faults", source, "")) read_faults(*f, s);
+  if (const auto* sh = subtable(t, "shadow", source, "")) {
+    check_keys(*sh, {"at", "policy", "promote", "cycles", "seconds", "max_diff", "max_p99", "timeout"}, source, "shadow.");
+    ShadowPhase& p = s.shadow;
+    p.enabled = true;
+    p.at_s = number(*sh, "at", p.at_s, source, "shadow.", 0.0);
+    const std::string file = text(*sh, "policy", "", source, "shadow.");
+    if (!file.empty()) p.policy_path = file.front() == '/' || base_dir.empty() ? file : base_dir + "/" + file;
+    p.promote = flag(*sh, "promote", true, source, "shadow.");
+    p.criteria.min_cycles = count(*sh, "cycles", p.criteria.min_cycles, source, "shadow.", 1);
+    p.criteria.min_seconds = number(*sh, "seconds", p.criteria.min_seconds, source, "shadow.", 0.0);
+    p.criteria.max_mean_diff = number(*sh, "max_diff", p.criteria.max_mean_diff, source, "shadow.", 0.0);
+    p.criteria.max_p99_diff = number(*sh, "max_p99", p.criteria.max_p99_diff, source, "shadow.", 0.0);
+    p.criteria.run_timeout_s = number(*sh, "timeout", p.criteria.run_timeout_s, source, "shadow.", 0.1);
+    try {
+      controller::check_shadow_criteria(p.criteria);
+    } catch (const std::invalid_argument& e) {
+      fail(source, "shadow", e.what());
+    }
+    if (s.verify_lockstep && p.promote && !p.policy_path.empty()) {
+      fail(source, "shadow.policy",
+           "verify_lockstep compares with the scenario policy: a promoted shadow must carry its rules (omit shadow.policy)");
+    }
+  }
   // A reset command carries at most kCommandStateSize values (idl PlantCommand.state);
   // a restarted plant node would wait for commands the runner already sent.
   constexpr std::size_t kCommandStateSize = 8;

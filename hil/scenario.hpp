@@ -22,6 +22,12 @@
 //                until_step; [faults.plant_restart] / [faults.controller_restart] at,
 //                down (s after the run starts); [faults.invalid_policy] at, kind
 //                ("nan_sigma" | "wrong_plant" | "old_version" | "unknown_input")
+//   [shadow]     at (s after the plant started), policy (a candidate JSON file; default:
+//                the scenario policy's rules as version + 1), promote (default true:
+//                promote it when controller::ShadowGate passes it), cycles, seconds,
+//                max_diff, max_p99, timeout (the gate's ShadowCriteria). The report's
+//                "shadow" section says what it showed and checks from the plant's
+//                recording that its version never acted before the promotion.
 //
 // Unknown keys are errors (a typo must not silently keep a default).
 //
@@ -34,6 +40,7 @@
 
 #include "hil/fault_injector.hpp"
 #include "hil/plant_node.hpp"
+#include "rt_controller/controller/shadow_gate.hpp"
 
 namespace fuzzyrl::hil {
 
@@ -53,6 +60,14 @@ struct InvalidPolicyFault {
   bool enabled = false;
   double at_s = 0.0;
   std::string kind = "nan_sigma";
+};
+
+struct ShadowPhase {
+  bool enabled = false;
+  double at_s = 0.5;
+  std::string policy_path;  // absolute; empty: the scenario policy as the next version
+  bool promote = true;
+  controller::ShadowCriteria criteria;
 };
 
 struct Scenario {
@@ -80,6 +95,7 @@ struct Scenario {
   ProcessFault plant_restart;
   ProcessFault controller_restart;
   InvalidPolicyFault invalid_policy;
+  ShadowPhase shadow;
 };
 
 Scenario load_scenario(const std::string& path);

@@ -290,6 +290,7 @@ void ControllerNode::drain_shadow_records() {
     shadow_stats_.diff_sum += r.diff;
     shadow_stats_.diff_micro.add(static_cast<std::int64_t>(std::llround(std::min(r.diff, 1e12) * 1e6)));
     shadow_stats_.exec.add(r.exec_ns);
+    if (hooks_.on_shadow_record) hooks_.on_shadow_record(r);
   }
 }
 

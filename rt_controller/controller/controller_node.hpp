@@ -41,6 +41,8 @@ struct NodeHooks {
   std::function<void(const ActionSample&, std::int64_t write_ns)> on_action_written;
   // Policy/status thread, for every cycle timing drained.
   std::function<void(const CycleTiming&)> on_timing;
+  // Policy/status thread, for every shadow evaluation record drained.
+  std::function<void(const ShadowRecord&)> on_shadow_record;
 };
 
 class ControllerNode {

@@ -36,7 +36,10 @@ inline eprosima::fastdds::dds::DataReaderQos policy_reader_qos() {
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
   q.history().kind = KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
+  // More than one: a deployer's active and shadow writers both offer their newest
+  // sample to a (re)joining controller at once, and neither may replace the other
+  // before the listener takes it.
+  q.history().depth = 4;
   return q;
 }
 

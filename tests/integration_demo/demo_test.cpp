@@ -130,6 +130,23 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
   const auto p = nlohmann::json::parse(slurp(prov));
   EXPECT_EQ(p["outcome"], "live");
   EXPECT_EQ(p["method"], "fpsrl");
+  // Shadow promotion is the demo's default: every learned version ran beside the active
+  // one first (the exploration policy acts first, so the final version had one to run
+  // beside); one that acted passed its shadow run, one that failed never acted.
+  ASSERT_TRUE(p.contains("shadow")) << p.dump(2);
+  EXPECT_EQ(p["shadow"]["verdict"], "passed") << p.dump(2);
+  EXPECT_GE(p["shadow"]["cycles"].get<std::uint64_t>(), report["shadow"]["min_cycles"].get<std::uint64_t>());
+  EXPECT_EQ(p["shadow"]["nonfinite"], 0);
+  ASSERT_TRUE(report["shadow"]["enabled"].get<bool>());
+  ASSERT_FALSE(report["shadow"]["runs"].empty()) << report.dump(2);
+  for (const auto& r : report["shadow"]["runs"]) {
+    const bool passed = r["verdict"] == "passed";
+    const std::string outcome = r["outcome"].get<std::string>();
+    if (!passed) EXPECT_EQ(outcome.rfind("shadow failed", 0), 0u) << r.dump();
+    for (const auto& v : report["versions"]) {
+      if (v["version"] == r["version"] && !passed) ADD_FAILURE() << "a failed shadow ran episodes: " << v.dump();
+    }
+  }
   for (const char* field : {"data", "model", "seed", "evaluations", "model_fitness"}) EXPECT_TRUE(p.contains(field)) << field;
   // The data set has the columns of `fuzzyrl dataset`.
   std::ifstream data(t / "data.csv");

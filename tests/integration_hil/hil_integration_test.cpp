@@ -8,6 +8,9 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -15,6 +18,7 @@
 #include "hil/process.hpp"
 #include "hil/rollout.hpp"
 #include "hil/scenario.hpp"
+#include "rt_controller/controller/rt_thread.hpp"
 #include "rt_controller/policy/policy_json.hpp"
 #include "rt_controller/policy/random_policy.hpp"
 
@@ -145,6 +149,165 @@ TEST(IntegrationHil, LockstepCartpoleOverDdsEqualsInProcessRolloutBitForBit) {
   for (std::size_t i = 0; i < 60; ++i) ret += expected[i].reward;
   EXPECT_EQ(r.report["episodes"][0]["return"].get<double>(), ret);
   expect_nothing_lost(r);
+}
+
+// Shadow mode in lockstep: the candidate (the scenario policy's rules as version 2)
+// runs beside version 1 for its cycles and is then promoted. The plant's recording has
+// no action of version 2 before the promotion, the run equals the in-process rollout
+// bit for bit (the shadow changed nothing the plant saw), and version 2 acts after.
+TEST(IntegrationHil, ShadowPolicyNeverActsInLockstepUntilItsPromotion) {
+  const auto r = run_scenario_text(
+      "name = \"shadow_ls\"\nplant = \"cartpole\"\nmode = \"lockstep\"\nsteps = 150\nepisodes = 2\nseed = 7\n"
+      "policy = \"" + cartpole_policy() + "\"\n"
+      "start_states = [[3.141592653589793, 0.0, 0.0, 0.0], [0.3, 0.1, 0.0, 0.0]]\nverify_lockstep = true\n"
+      "[controller]\nrate_hz = 1000.0\nwatchdog_periods = 5000\nlock_memory = false\n"
+      "[shadow]\nat = 0.0\ncycles = 40\ntimeout = 30.0\n",
+      202);
+  expect_ok(r);
+  const auto& sh = r.report["shadow"];
+  ASSERT_TRUE(sh.is_object()) << r.report.dump(2);
+  EXPECT_EQ(sh["verdict"], "passed") << sh.dump(2);
+  EXPECT_TRUE(sh["promoted"].get<bool>()) << sh.dump(2);
+  EXPECT_GE(sh["figures"]["cycles"].get<std::uint64_t>(), 40u);
+  EXPECT_EQ(sh["figures"]["diff_max"].get<double>(), 0.0) << "the same rules: the same actions";
+  EXPECT_EQ(sh["plant_actions_of_shadow_version_before_promotion"], 0) << sh.dump(2);
+  EXPECT_GT(sh["plant_actions_of_shadow_version"].get<std::uint64_t>(), 0u) << "version 2 acted once promoted";
+  EXPECT_TRUE(r.report["lockstep_check"]["identical"].get<bool>()) << r.report["lockstep_check"].dump();
+  const auto& last = r.report["controller"]["last_status"];
+  EXPECT_EQ(last["active_version"], 2);
+  EXPECT_EQ(last["shadow_promotions"], 1);
+  EXPECT_EQ(last["shadow_version"], 0) << "the promoted candidate left the shadow slot";
+  // The promotion is the ordinary hot swap: every step ran on a fresh answer, none
+  // of them the safe action.
+  const auto& rows = r.report["recordings"][0]["rows"];
+  EXPECT_EQ(rows["step"], 300);
+  EXPECT_EQ(rows["stale_steps"], 0);
+  EXPECT_EQ(rows["hold_actions"], 0);
+  expect_nothing_lost(r);
+}
+
+// Shadow mode in real time: a candidate with other rules and a divergence bound it
+// cannot meet runs in the shadow slot, fails its gate and is never promoted: no plant
+// action carries its version, and version 1 stays active throughout.
+TEST(IntegrationHil, DivergingShadowIsNeverPromotedAndNeverActsInRealTime) {
+  const std::string dir = test_dir() + "_candidate";
+  fs::create_directories(dir);
+  policy::RandomPolicyOptions o;
+  o.version = 2;
+  const std::string candidate = dir + "/candidate.json";
+  policy::write_policy_file(policy::random_policy(policy::cartpole_spec(), 5, o), candidate);
+  const auto r = run_scenario_text(
+      realtime_cartpole("[shadow]\nat = 0.2\npolicy = \"" + candidate + "\"\ncycles = 30\nmax_diff = 0.001\n", 120),
+      203);
+  expect_ok(r);
+  const auto& sh = r.report["shadow"];
+  ASSERT_TRUE(sh.is_object()) << r.report.dump(2);
+  EXPECT_EQ(sh["verdict"], "failed") << sh.dump(2);
+  EXPECT_NE(sh["reason"].get<std::string>().find("diverges"), std::string::npos) << sh.dump(2);
+  EXPECT_FALSE(sh["promoted"].get<bool>());
+  EXPECT_GE(sh["figures"]["cycles"].get<std::uint64_t>(), 30u);
+  EXPECT_GT(sh["figures"]["diff_mean"].get<double>(), 0.001 * 60.0);
+  EXPECT_EQ(sh["plant_actions_of_shadow_version"], 0) << sh.dump(2);
+  EXPECT_GT(sh["plant_actions"].get<std::uint64_t>(), 100u);
+  EXPECT_EQ(r.report["controller"]["last_status"]["active_version"], 1);
+  EXPECT_EQ(r.report["controller"]["last_status"]["shadow_promotions"], 0);
+  EXPECT_NE(find_reaction(r, "shadow", "failed"), nullptr);
+  expect_nothing_lost(r);
+}
+
+// The operator's way, by hand, against a real controller and a real-time plant node:
+// `policy publish --shadow`, `controller status` shows the shadow's figures, `policy
+// publish` promotes it; a candidate that fails its gate (`--shadow --promote`) exits 1
+// and never acts. The plant's recording: version 2 only after its promotion, 3 never.
+TEST(IntegrationHil, OperatorRunsAShadowReadsItsFiguresAndPromotesIt) {
+  const std::string dir = test_dir();
+  const std::string domain = "204";
+  std::vector<std::string> files;
+  for (std::uint64_t v = 1; v <= 3; ++v) {
+    policy::RandomPolicyOptions o;
+    o.version = v;
+    files.push_back(dir + "/v" + std::to_string(v) + ".json");
+    policy::write_policy_file(policy::random_policy(policy::cartpole_spec(), v, o), files.back());
+  }
+  std::ofstream(dir + "/controller.toml") << "plant = \"cartpole\"\nrate_hz = 1000.0\nwatchdog_periods = 100\n"
+                                             "lock_memory = false\npriority = 0\ncpu = -1\n";
+  ChildProcess controller, plant;
+  controller.start({FUZZYRL_CONTROLLER_EXE, "--config", dir + "/controller.toml", "--policy", files[0], "--domain",
+                    domain, "--seconds", "90"},
+                   dir + "/controller.out", dir + "/controller.log");
+  plant.start({FUZZYRL_BIN, "plant", "run", "--plant", "cartpole", "--mode", "realtime", "--steps", "200",
+               "--episodes", "100000", "--duration", "60", "--domain", domain, "--record", dir + "/recording.csv",
+               "--discovery-timeout", "30"},
+              dir + "/plant.out", dir + "/plant.log");
+  int calls = 0;
+  const auto cli = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), FUZZYRL_BIN);
+    args.insert(args.end(), {"--domain", domain, "--json"});
+    const std::string out = dir + "/cli" + std::to_string(++calls) + ".json";
+    ChildProcess p;
+    p.start(args, out, out + ".err");
+    const auto code = p.wait_for(std::chrono::seconds(60));
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(slurp(out));
+    } catch (const std::exception&) {
+      j = {{"unparsed", slurp(out)}, {"stderr", slurp(out + ".err")}};
+    }
+    return std::make_pair(code ? *code : p.kill_now(), j);
+  };
+
+  auto [rc, shadow] = cli({"policy", "publish", files[1], "--shadow", "--timeout", "30"});
+  ASSERT_EQ(rc, 0) << shadow.dump(2);
+  EXPECT_EQ(shadow["outcome"], "shadow");
+  // The status shows it running beside version 1, which still acts.
+  nlohmann::json status;
+  for (int i = 0; i < 40; ++i) {
+    auto [src, st] = cli({"controller", "status"});
+    ASSERT_EQ(src, 0) << st.dump(2);
+    status = st;
+    if (st["shadow"].is_object() && st["shadow"]["cycles"].get<std::uint64_t>() >= 20) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  ASSERT_TRUE(status["shadow"].is_object()) << status.dump(2);
+  EXPECT_EQ(status["shadow"]["version"], 2);
+  EXPECT_GE(status["shadow"]["cycles"].get<std::uint64_t>(), 20u) << status.dump(2);
+  EXPECT_EQ(status["shadow"]["nonfinite"], 0);
+  EXPECT_GT(status["shadow"]["diff_mean"].get<double>(), 0.0) << "two different policies";
+  EXPECT_EQ(status["active_version"], 1);
+
+  const std::int64_t promote_ns = controller::monotonic_ns();
+  auto [prc, promoted] = cli({"policy", "publish", files[1], "--timeout", "30"});
+  ASSERT_EQ(prc, 0) << promoted.dump(2);
+  EXPECT_EQ(promoted["outcome"], "live");
+  auto [frc, failed] = cli({"policy", "publish", files[2], "--shadow", "--promote", "--shadow-cycles", "20",
+                            "--shadow-max-diff", "0.001", "--timeout", "30"});
+  EXPECT_EQ(frc, 1) << failed.dump(2);
+  EXPECT_EQ(failed["shadow"]["verdict"], "failed") << failed.dump(2);
+  EXPECT_EQ(failed["outcome"].get<std::string>().rfind("shadow failed: diverges", 0), 0u) << failed.dump(2);
+  auto [lrc, last] = cli({"controller", "status"});
+  ASSERT_EQ(lrc, 0);
+  EXPECT_EQ(last["active_version"], 2) << last.dump(2);
+  EXPECT_EQ(last["shadow_promotions"], 1);
+  plant.stop();
+  controller.stop();
+
+  std::ifstream rec(dir + "/recording.csv");
+  std::string line;
+  std::getline(rec, line);
+  std::uint64_t v2_after = 0, v2_before = 0, v3 = 0;
+  while (std::getline(rec, line)) {
+    if (line.rfind("act,", 0) != 0) continue;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string item; f.size() < 10 && std::getline(ss, item, ',');) f.push_back(item);
+    ASSERT_EQ(f.size(), 10u) << line;
+    const auto version = std::stoull(f[9]);
+    if (version == 3) ++v3;
+    if (version == 2) ++(std::stoll(f[5]) < promote_ns ? v2_before : v2_after);
+  }
+  EXPECT_EQ(v3, 0u) << "the failed candidate never acted";
+  EXPECT_EQ(v2_before, 0u) << "the shadow did not act before its promotion";
+  EXPECT_GT(v2_after, 0u) << "the promoted version acted";
 }
 
 TEST(IntegrationHil, LockstepIbOverDdsEqualsInProcessRolloutBitForBit) {

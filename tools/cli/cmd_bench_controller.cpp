@@ -11,7 +11,10 @@
 //   (b) controller wake-up lateness and execution time, S seconds, plant at the same rate;
 //   (c) end-to-end observation publication -> action arrival at the plant, with its parts;
 //   (d) raw ping-pong (Observation out, Action back) on the same transport and QoS;
-//   (e) hot-swap latency (policy published -> first action computed by it), 1,000 swaps.
+//   (e) hot-swap latency (policy published -> first action computed by it), 1,000 swaps;
+//   (f) S seconds more with a shadow policy of the same size as the active one: the
+//       controller's lateness and execution time with the shadow beside (b)'s without,
+//       and the shadow evaluation's own execution time.
 // (b), (c) and (e) run once per controller trigger ("time": a cycle per period;
 // "observation": a cycle per observation arrival). The phases are repeated
 // (--repeats N) and interleaved: repeat 1 of every variant, then repeat 2, ..., and
@@ -205,12 +208,14 @@ json controller_run(const Options& o, bool rt, const std::string& transport, boo
                     const std::string& trigger) {
   const auto period = static_cast<std::int64_t>(1e9 / o.rate_hz);
   const auto n_obs = static_cast<std::size_t>(o.rate_hz * o.seconds);
-  const std::size_t capacity = n_obs + kSwaps * 8 + 1000;
+  const std::size_t capacity = 2 * n_obs + kSwaps * 8 + 1000;
   E2eRecords rec(capacity);
   std::vector<std::int64_t> swap_published(kSwaps + 2, 0), swap_first_action(kSwaps + 2, 0);
   // Timing records with their deadlines, collected by the node's policy thread.
   std::vector<ctl::CycleTiming> timings;
-  timings.reserve(static_cast<std::size_t>(o.rate_hz * (o.seconds + 10 + kSwaps * 0.004)));
+  timings.reserve(static_cast<std::size_t>(o.rate_hz * (2 * o.seconds + 15 + kSwaps * 0.004)));
+  std::vector<std::int64_t> shadow_exec;
+  shadow_exec.reserve(capacity);
 
   ctl::ControllerConfig c;
   c.plant = "cartpole";
@@ -234,6 +239,9 @@ json controller_run(const Options& o, bool rt, const std::string& transport, boo
   };
   hooks.on_timing = [&](const ctl::CycleTiming& t) {
     if (timings.size() < timings.capacity()) timings.push_back(t);
+  };
+  hooks.on_shadow_record = [&](const ctl::ShadowRecord& r) {
+    if (shadow_exec.size() < shadow_exec.capacity()) shadow_exec.push_back(r.exec_ns);
   };
   std::vector<std::string> log_lines;
   auto node = std::make_unique<ctl::ControllerNode>(c, [&](const std::string& l) { log_lines.push_back(l); }, hooks);
@@ -332,6 +340,25 @@ json controller_run(const Options& o, bool rt, const std::string& transport, boo
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const std::int64_t swap_end = ctl::monotonic_ns();
+
+  // (f): a shadow candidate of the active policy's size (the last swap's), newer than
+  // every swap, then S seconds of control with it evaluated beside the active one.
+  const std::uint64_t shadow_version = kSwaps + 2;
+  {
+    policy::RandomPolicyOptions ro;
+    ro.version = shadow_version;
+    auto m = ctl::to_msg(policy::random_policy(policy::cartpole_spec(), 7'777, ro));
+    m.shadow(true);
+    policy_writer->write(&m);
+  }
+  const auto& counters = node->core().counters();
+  if (!wait_matched([&] { return counters.shadow_version.load() == shadow_version; }, 5.0)) {
+    throw std::runtime_error("bench controller: the shadow policy was not taken up within 5 s");
+  }
+  const std::int64_t shadow_begin = ctl::monotonic_ns();
+  std::this_thread::sleep_for(std::chrono::duration<double>(o.seconds));
+  const std::int64_t shadow_end = ctl::monotonic_ns();
+  const std::uint64_t shadow_evaluations = counters.shadow_cycles.load();
   plant_stop = true;
   plant.join();
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -343,8 +370,8 @@ json controller_run(const Options& o, bool rt, const std::string& transport, boo
   node.reset();
 
   // (b): timing of the control phase and misses of the swap phase.
-  std::vector<std::int64_t> lateness, exec;
-  std::uint64_t control_misses = 0, swap_misses = 0, control_cycles = 0;
+  std::vector<std::int64_t> lateness, exec, shadow_lateness, shadow_cycle_exec;
+  std::uint64_t control_misses = 0, swap_misses = 0, control_cycles = 0, shadow_misses = 0, shadow_cycles = 0;
   for (const auto& t : timings) {
     if (t.deadline_ns >= control_begin && t.deadline_ns < control_end) {
       lateness.push_back(t.wake_ns - t.deadline_ns);
@@ -353,6 +380,11 @@ json controller_run(const Options& o, bool rt, const std::string& transport, boo
       ++control_cycles;
     } else if (t.deadline_ns >= swap_begin && t.deadline_ns < swap_end) {
       swap_misses += t.missed;
+    } else if (t.deadline_ns >= shadow_begin && t.deadline_ns < shadow_end) {
+      shadow_lateness.push_back(t.wake_ns - t.deadline_ns);
+      shadow_cycle_exec.push_back(t.end_ns - t.wake_ns);
+      shadow_misses += t.missed;
+      ++shadow_cycles;
     }
   }
   // (c): per observation of the control phase that got its action back.
@@ -396,6 +428,10 @@ json controller_run(const Options& o, bool rt, const std::string& transport, boo
                 {"latency_us", percentiles(swap_latency)}, {"seconds", swap_seconds},
                 {"controller_misses", swap_misses},
                 {"controller_misses_per_s", static_cast<double>(swap_misses) / swap_seconds}}},
+      {"shadow", {{"version", shadow_version}, {"evaluations", shadow_evaluations},
+                  {"lateness_us", percentiles(shadow_lateness)}, {"exec_us", percentiles(shadow_cycle_exec)},
+                  {"shadow_exec_us", percentiles(shadow_exec)}, {"misses", shadow_misses},
+                  {"cycles", shadow_cycles}, {"misses_per_s", static_cast<double>(shadow_misses) / o.seconds}}},
       {"log", log_lines}};
 }
 
@@ -484,7 +520,12 @@ json targets_of(const Options& o, const json& ctrl, const json& bare, const json
   // A bare loop without misses is floored at one miss over its phase, so that the
   // ratio stays defined (and a controller with no misses either gets 0).
   const double swap_misses_ratio = swap_misses_per_s / std::max(bare_misses_per_s, 1.0 / o.seconds);
+  const double shadow_lat_ratio = ratio(ctrl["shadow"]["lateness_us"], bare["lateness_us"], "p99");
+  const double shadow_exec_ratio = ratio(ctrl["shadow"]["exec_us"], ctrl["controller"]["exec_us"], "p99");
   return json{
+      {"shadow_lateness_p99_ratio_to_bare", shadow_lat_ratio},
+      {"shadow_lateness_p99_within_1_5x", shadow_lat_ratio > 0 && shadow_lat_ratio <= 1.5},
+      {"shadow_exec_p99_ratio_to_without", shadow_exec_ratio},
       {"lateness_p99_ratio_to_bare", lat_ratio}, {"lateness_p99_within_1_5x", lat_ratio > 0 && lat_ratio <= 1.5},
       {"swap_misses_per_s", swap_misses_per_s}, {"bare_misses_per_s", bare_misses_per_s},
       {"swap_misses_ratio_to_bare", swap_misses_ratio},
@@ -514,7 +555,8 @@ json run_repeat(const Options& o, const std::string& transport, bool rt, bool se
   r["thread_settings"] = settings;
   json per_trigger = json::object();
   for (const auto& trig : triggers) {
-    phase("bce_" + trig, "(b, c, e) controller, trigger " + trig + ", " + secs + " + " + std::to_string(kSwaps) + " swaps");
+    phase("bce_" + trig, "(b, c, e, f) controller, trigger " + trig + ", " + secs + " + " + std::to_string(kSwaps) +
+                             " swaps + " + secs + " with a shadow policy");
     per_trigger[trig] = controller_run(o, rt, transport, secure, o.domain, trig);
   }
   phase("d", std::string("(d) ping-pong ") + secs);
@@ -548,6 +590,8 @@ json summarize(const json& repeats, const std::string& trig) {
        "median of (misses/s during swaps) / (bare misses/s, floored at 1 per phase) <= 1"},
       {"e2e_p99_vs_ping_pong", "e2e_p99_ratio_to_ping_pong", 2.0, false, "median of e2e p99 / ping-pong p99 <= 2"},
       {"swap_latency_p99_us", "swap_latency_p99_us", 5000.0, true, "median of swap latency p99 < 5000 us"},
+      {"shadow_lateness_p99_vs_bare", "shadow_lateness_p99_ratio_to_bare", 1.5, false,
+       "median of ctrl-with-a-shadow/bare lateness p99 <= 1.5"},
   };
   json out = json::object();
   for (const auto& t : targets) {
@@ -569,7 +613,7 @@ json summarize(const json& repeats, const std::string& trig) {
     s["verdict"] = measured && (t.strict ? med < t.limit : med <= t.limit) ? "met" : "not met";
     out[t.name] = s;
   }
-  std::vector<double> nowait, e2e, pp, lat, bare;
+  std::vector<double> nowait, e2e, pp, lat, bare, shadow_lat, exec_without, exec_with, shadow_exec, shadow_exec_ratio;
   for (const auto& r : repeats) {
     if (!r["triggers"].contains(trig)) continue;
     const auto& c = r["triggers"][trig];
@@ -578,10 +622,19 @@ json summarize(const json& repeats, const std::string& trig) {
     lat.push_back(c["controller"]["lateness_us"].value("p99", 0.0));
     pp.push_back(r["ping_pong"]["round_trip_us"].value("p99", 0.0));
     bare.push_back(r["bare_loop"]["lateness_us"].value("p99", 0.0));
+    shadow_lat.push_back(c["shadow"]["lateness_us"].value("p99", 0.0));
+    exec_without.push_back(c["controller"]["exec_us"].value("p99", 0.0));
+    exec_with.push_back(c["shadow"]["exec_us"].value("p99", 0.0));
+    shadow_exec.push_back(c["shadow"]["shadow_exec_us"].value("p99", 0.0));
+    shadow_exec_ratio.push_back(c["targets"]["shadow_exec_p99_ratio_to_without"].get<double>());
   }
   out["info"] = {{"e2e_without_cycle_wait_p99_vs_ping_pong", spread(nowait)}, {"e2e_p99_us", spread(e2e)},
                  {"ping_pong_p99_us", spread(pp)}, {"controller_lateness_p99_us", spread(lat)},
-                 {"bare_lateness_p99_us", spread(bare)}};
+                 {"bare_lateness_p99_us", spread(bare)},
+                 {"shadow", {{"lateness_p99_us_with", spread(shadow_lat)}, {"lateness_p99_us_without", spread(lat)},
+                             {"exec_p99_us_with", spread(exec_with)}, {"exec_p99_us_without", spread(exec_without)},
+                             {"exec_p99_ratio_with_to_without", spread(shadow_exec_ratio)},
+                             {"shadow_evaluation_p99_us", spread(shadow_exec)}}}};
   return out;
 }
 
@@ -619,7 +672,9 @@ json variant_entry(const Options& o, const std::string& transport, bool rt, bool
       {"e2e_without_cycle_wait_p99_ratio_to_ping_pong",
        m["info"]["e2e_without_cycle_wait_p99_vs_ping_pong"].value("median", 0.0)},
       {"swap_latency_p99_us", med("swap_latency_p99_us")},
-      {"swap_latency_p99_under_5ms", m["swap_latency_p99_us"]["verdict"] == "met"}};
+      {"swap_latency_p99_under_5ms", m["swap_latency_p99_us"]["verdict"] == "met"},
+      {"shadow_lateness_p99_ratio_to_bare", med("shadow_lateness_p99_vs_bare")},
+      {"shadow_lateness_p99_within_1_5x", m["shadow_lateness_p99_vs_bare"]["verdict"] == "met"}};
   r["repeats"] = repeats;
   r["summary"] = summary;
   (void)o;
@@ -704,11 +759,11 @@ void run(const Options& o) {
 
   const double per_repeat_s =
       static_cast<double>(transports.size() * tunings.size() * securities.size()) *
-      (2.0 * o.seconds + 0.5 + static_cast<double>(triggers.size()) * (o.seconds + kSwaps * 0.004 + 1.0));
+      (2.0 * o.seconds + 0.5 + static_cast<double>(triggers.size()) * (2.0 * o.seconds + kSwaps * 0.004 + 1.5));
   progress("about " + std::to_string(static_cast<int>(per_repeat_s * o.repeats / 60.0 + 0.5)) + " min: " +
            std::to_string(o.repeats) + " repeats x " +
            std::to_string(transports.size() * tunings.size() * securities.size()) +
-           " variants x (a, " + std::to_string(triggers.size()) + " x (b, c, e), d)");
+           " variants x (a, " + std::to_string(triggers.size()) + " x (b, c, e, f), d)");
   const std::string load_begin = load_average();
   // Interleaved: repeat 1 of every variant, then repeat 2, ... so that a load spike
   // lands on one repeat of many variants instead of all repeats of one.
@@ -741,7 +796,7 @@ void run(const Options& o) {
            {"setup", "one process: controller node (RT, writer, policy/status threads, own participant), plant + "
                      "trainer participant, ping-pong pair; Fast DDS intraprocess delivery off; observation and "
                      "action best effort; fifo_pinned = SCHED_FIFO 80, RT and writer threads on CPU 1; phases "
-                     "interleaved per repeat (a, b/c/e per trigger, d); per-run fields are the first repeat's, "
+                     "interleaved per repeat (a, b/c/e/f per trigger, d); f = a shadow policy beside the active one; per-run fields are the first repeat's, "
                      "\"targets\" are medians over repeats, \"summary\" has median/min/max and a verdict per "
                      "target and trigger; observation trigger: lateness = wake after the reader's post, deadline "
                      "misses only for watchdog-timeout cycles"},
@@ -753,7 +808,8 @@ void run(const Options& o) {
     return;
   }
   std::printf("| transport/tuning/security | trigger | lateness p99 / bare | swap misses / bare | "
-              "e2e p99 / ping-pong | swap p99 us |\n|---|---|---|---|---|---|\n");
+              "e2e p99 / ping-pong | swap p99 us | with a shadow: lateness p99 / bare |\n"
+              "|---|---|---|---|---|---|---|\n");
   for (const auto& r : runs) {
     for (const auto& [trig, sm] : r["summary"].items()) {
       auto cell = [&](const char* name) {
@@ -764,10 +820,25 @@ void run(const Options& o) {
                       x.value("n", std::size_t{0}));
         return std::string(buf);
       };
-      std::printf("| %s/%s/%s | %s | %s | %s | %s | %s |\n", r["transport"].get<std::string>().c_str(),
+      std::printf("| %s/%s/%s | %s | %s | %s | %s | %s | %s |\n", r["transport"].get<std::string>().c_str(),
                   r["tuning"].get<std::string>().c_str(), r["security"].get<std::string>().c_str(), trig.c_str(), cell("lateness_p99_vs_bare").c_str(),
                   cell("swap_misses_vs_bare").c_str(), cell("e2e_p99_vs_ping_pong").c_str(),
-                  cell("swap_latency_p99_us").c_str());
+                  cell("swap_latency_p99_us").c_str(), cell("shadow_lateness_p99_vs_bare").c_str());
+    }
+  }
+  std::printf("\nShadow policy (same size as the active one), with / without, same run (median [min, max] over repeats)\n"
+              "| transport/tuning/security | trigger | lateness p99 us with | without | exec p99 us with | without | "
+              "exec with/without | shadow evaluation p99 us |\n|---|---|---|---|---|---|---|---|\n");
+  for (const auto& r : runs) {
+    for (const auto& [trig, sm] : r["summary"].items()) {
+      const auto& sh = sm["info"]["shadow"];
+      auto med = [&](const char* k) { return sh[k].value("median", 0.0); };
+      std::printf("| %s/%s/%s | %s | %.1f | %.1f | %.2f | %.2f | %.2f [%.2f, %.2f] | %.2f |\n",
+                  r["transport"].get<std::string>().c_str(), r["tuning"].get<std::string>().c_str(),
+                  r["security"].get<std::string>().c_str(), trig.c_str(), med("lateness_p99_us_with"),
+                  med("lateness_p99_us_without"), med("exec_p99_us_with"), med("exec_p99_us_without"),
+                  med("exec_p99_ratio_with_to_without"), sh["exec_p99_ratio_with_to_without"].value("min", 0.0),
+                  sh["exec_p99_ratio_with_to_without"].value("max", 0.0), med("shadow_evaluation_p99_us"));
     }
   }
   if (!out.contains("security_cost")) return;

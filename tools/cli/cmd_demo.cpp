@@ -54,6 +54,7 @@
 #include "rt_controller/policy/policy_json.hpp"
 #include "tools/cli/child_process.hpp"
 #include "tools/cli/command.hpp"
+#include "tools/cli/shadow_options.hpp"
 #include "trainer/fitness/fitness.hpp"
 #include "trainer/node/live_tracker.hpp"
 
@@ -67,6 +68,10 @@ std::atomic<bool> g_demo_stop{false};
 void on_demo_signal(int) { g_demo_stop.store(true); }
 
 struct DemoOptions {
+  // Shadow promotion (the trainer's --shadow): every learned version runs beside the
+  // active one for shadow.min_cycles observations before it may act.
+  bool shadow = true;
+  controller::ShadowCriteria shadow_criteria;
   std::string plant = "cartpole";
   bool quick = false;
   std::string run_dir;
@@ -536,6 +541,15 @@ void run_demo(const DemoOptions& o) {
   if (plan.swarms > 1 && plan.method == "fpsrl") targs.insert(targs.end(), {"--lineages", std::to_string(plan.swarms)});
   if (plan.until_live_success > 0) targs.insert(targs.end(), {"--until-live-success", std::to_string(plan.until_live_success)});
   if (o.live_episodes > 0) targs.insert(targs.end(), {"--live-episodes", std::to_string(o.live_episodes)});
+  if (o.shadow) {
+    const controller::ShadowCriteria& sc = o.shadow_criteria;
+    targs.insert(targs.end(), {"--shadow", "--shadow-cycles", std::to_string(sc.min_cycles), "--shadow-seconds",
+                               std::to_string(sc.min_seconds), "--shadow-max-diff", std::to_string(sc.max_mean_diff),
+                               "--shadow-max-p99", std::to_string(sc.max_p99_diff), "--shadow-timeout",
+                               std::to_string(sc.run_timeout_s)});
+  } else {
+    targs.push_back("--no-shadow");
+  }
   if (o.aggregate_every > 0 && !ib) targs.insert(targs.end(), {"--aggregate-every", std::to_string(o.aggregate_every)});
   if (plan.model_epochs > 0) {
     targs.insert(targs.end(), {"--model-epochs", std::to_string(plan.model_epochs), "--model-patience",
@@ -685,6 +699,7 @@ void run_demo(const DemoOptions& o) {
     if (trainer_summary.is_object()) {
       for (const auto& p : trainer_summary["published"]) {
         if (p["version"] == v && p.contains("model_fitness")) s["model_fitness"] = p["model_fitness"];
+        if (p["version"] == v && p.contains("shadow")) s["shadow"] = p["shadow"];
       }
       // A reinstated version runs an earlier version's policy again (live selection).
       for (const auto& r : trainer_summary.value("reinstated", nlohmann::json::array())) {
@@ -700,6 +715,20 @@ void run_demo(const DemoOptions& o) {
                         {"seconds", elapsed()}, {"episode_steps", plan.episode_steps}, {"swaps", swaps},
                         {"exploration_version", explore_version}, {"final_version", final_version},
                         {"versions", versions}, {"ok", failure.empty()}};
+  // Every candidate that ran in the shadow slot, promoted or not (one that failed
+  // never acted, so it has no episodes above).
+  nlohmann::json shadow_runs = nlohmann::json::array();
+  if (trainer_summary.is_object()) {
+    for (const auto& p : trainer_summary.value("published", nlohmann::json::array())) {
+      if (!p.contains("shadow")) continue;
+      nlohmann::json r = p["shadow"];
+      r["version"] = p["version"];
+      r["outcome"] = p.value("outcome", "");
+      shadow_runs.push_back(r);
+    }
+  }
+  report["shadow"] = {{"enabled", o.shadow}, {"min_cycles", o.shadow_criteria.min_cycles},
+                      {"max_mean_diff", o.shadow_criteria.max_mean_diff}, {"runs", shadow_runs}};
   report["exploration_penalty"] = explore_version ? stats(explore_version)["mean_penalty"] : nlohmann::json(nullptr);
   report["final_penalty"] = final_version && final_version != explore_version ? stats(final_version)["mean_penalty"] : nlohmann::json(nullptr);
   report["final_success_rate"] = final_version && final_version != explore_version ? stats(final_version)["success_rate"] : nlohmann::json(nullptr);
@@ -786,6 +815,22 @@ void run_demo(const DemoOptions& o) {
     md << (v.contains("model_fitness") ? fixed(v["model_fitness"].get<double>(), 2) : "-") << " |\n";
   }
   md << "\nSwaps: " << swaps << "\n";
+  if (!shadow_runs.empty()) {
+    md << "\nShadow runs (each candidate beside the active policy before it may act; differences in action units):\n\n"
+       << "| version | in shadow | evaluations | mean abs diff | p99 abs diff | at limits | non-finite | exec p99 | verdict |\n"
+       << "|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& r : shadow_runs) {
+      md << "| " << r["version"] << " | " << fixed(r.value("seconds", 0.0), 1) << " s | " << r.value("cycles", 0) << " | "
+         << fixed(r.value("diff_mean", 0.0), 2) << " | " << fixed(r.value("diff_p99", 0.0), 2) << " | "
+         << fixed(100.0 * r.value("limit_share", 0.0), 0) << " % | " << r.value("nonfinite", 0) << " | "
+         << fixed(r.value("exec_p99_us", 0.0), 1) << " us | "
+         << (r.value("verdict", std::string()) == "passed" ? std::string("passed, promoted")
+                                                            : r.value("verdict", std::string()) + ": " + r.value("reason", std::string()))
+         << " |\n";
+    }
+  } else if (o.shadow) {
+    md << "Shadow promotion: on, but no candidate ran in shadow (none was published while another version was active)\n";
+  }
   if (const nlohmann::json g = report.contains("trainer") ? report["trainer"]["live_goal"] : nlohmann::json(nullptr); g.is_object()) {
     md << "Search until the pole holds: " << (g.value("met", false) ? "reached" : "NOT reached") << " (v" << g["version"].dump()
        << ": " << g["streak"].dump() << " of " << g["episodes"].dump() << " live episodes in a row held the goal; "
@@ -859,6 +904,11 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
                   "where every live episode starts) or mixed (half each)")
       ->capture_default_str()
       ->check(CLI::IsMember({"window", "reset", "mixed"}));
+  cmd->add_flag("--shadow,!--no-shadow", o->shadow,
+                "each learned version runs in the controller's shadow slot (never acting) and is promoted only when "
+                "it passes the shadow criteria")
+      ->capture_default_str();
+  add_shadow_criteria_options(cmd, o->shadow_criteria);
   cmd->add_option("--live-episodes", o->live_episodes,
                   "trainer live selection: reinstate an earlier version that ran better live, judged over this many "
                   "episodes each (0: off)")

@@ -4,6 +4,7 @@
 //   export --format fll|fcl FILE [--out F]  fuzzylite FLL or IEC 61131-7 FCL
 //   eval FILE --input states.csv [--out F]  actions per CSV row (header = input names)
 //   random --plant P [--seed S] ...         a seeded random policy (for tests, demos)
+//   publish FILE [--shadow [--promote]]     to the running controller (cmd_controller.cpp)
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -20,6 +21,7 @@
 #include "rt_controller/policy/random_policy.hpp"
 #include "rt_controller/policy/render.hpp"
 #include "tools/cli/command.hpp"
+#include "tools/cli/deploy.hpp"
 
 namespace fuzzyrl::cli {
 namespace {
@@ -271,13 +273,14 @@ void add_random(CLI::App& parent) {
 }
 
 const Registrar kRegistrar{"policy", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("policy", "Fuzzy policy files: show, validate, export (FLL/FCL), eval, random");
+  auto* cmd = app.add_subcommand("policy", "Fuzzy policy files: show, validate, export (FLL/FCL), eval, random, publish");
   cmd->require_subcommand(1);
   add_show(*cmd);
   add_validate(*cmd);
   add_export(*cmd);
   add_eval(*cmd);
   add_random(*cmd);
+  add_policy_publish(*cmd);
 }};
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "idl/dds_participant.hpp"
 #include "tools/cli/command.hpp"
+#include "tools/cli/shadow_options.hpp"
 #include "trainer/node/trainer_node.hpp"
 
 namespace fuzzyrl::cli {
@@ -110,6 +111,11 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--discovery-timeout", c.discovery_timeout_s, "seconds to wait for the controller")->capture_default_str();
   cmd->add_option("--confirm-timeout", c.confirm_timeout_s, "seconds to wait for a version to go live")->capture_default_str();
+  cmd->add_flag("--shadow,!--no-shadow", c.shadow_first,
+                "run each candidate in the controller's shadow slot first and promote it only when it passes "
+                "(the exploration policy and a first policy without an active one are published directly)")
+      ->capture_default_str();
+  add_shadow_criteria_options(cmd, c.shadow);
   cmd->add_flag("--offline", o->offline, "no DDS: train and write policies only (with --data)");
   cmd->add_flag("--json", o->json, "Print the summary as one JSON object");
   cmd->callback([o] {

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "hil/dds_endpoints.hpp"
+#include "trainer/node/policy_publisher.hpp"
 #include "idl/topics.hpp"
 #include "plants/dataset/dataset.hpp"
 #include "plants/plant.hpp"
@@ -107,22 +108,23 @@ struct ActRecord {
   bool hold;
 };
 
+// What a candidate showed in the shadow slot, for its provenance and the report.
+nlohmann::json shadow_json(const controller::ShadowGate& gate) {
+  const controller::ShadowFigures& f = gate.figures();
+  return {{"verdict", controller::verdict_name(gate.verdict())}, {"reason", gate.reason()},
+          {"cycles", f.cycles}, {"seconds", f.seconds}, {"nonfinite", f.nonfinite},
+          {"diff_mean", f.diff_mean}, {"diff_p99", f.diff_p99}, {"diff_max", f.diff_max},
+          {"limit_share", f.limit_share}, {"exec_p99_us", f.exec_p99_us}, {"action_range_width", gate.width()}};
+}
+
 // The node's DDS side: policy writer, status reader, policy reader (what is live
 // before we publish), observation/action readers for recording.
 class Link {
  public:
   // Every observation and action feeds the LiveTracker; while set_recording(true)
   // they are also kept for the data set.
-  Link(int domain, const std::string& plant) : node_(domain, "fuzzyrl-trainer", dds::Role::kTrainer) {
-    policy_writer_ = &node_.make_writer<msg::Policy>(dds::kPolicyTopic, hil::EndpointQos{true, true, 1});
-    status_reader_ = &node_.make_reader<msg::ControllerStatus>(
-        dds::kControllerStatusTopic, hil::EndpointQos{true, false, 8},
-        [this, plant](const msg::ControllerStatus& s) {
-          if (s.plant() != plant) return;
-          std::lock_guard lock(mutex_);
-          status_ = s;
-          have_status_ = true;
-        });
+  Link(int domain, const std::string& plant)
+      : node_(domain, "fuzzyrl-trainer", dds::Role::kTrainer), deploy_(node_, plant, [] { return g_stop.load(); }) {
     node_.make_reader<msg::Policy>(dds::kPolicyTopic, hil::EndpointQos{true, true, 1}, [this](const msg::Policy& p) {
       std::lock_guard lock(mutex_);
       if (!published_any_) latest_policy_ = p;
@@ -150,61 +152,24 @@ class Link {
                                    });
   }
 
-  bool wait_controller(double timeout_s) {
-    return hil::wait_for([&] { return g_stop || (policy_writer_->matched() > 0 && status_reader_->matched() > 0); },
-                         std::chrono::duration<double>(timeout_s)) &&
-           !g_stop;
-  }
-  bool wait_first_status(double timeout_s) {
-    return hil::wait_for([&] { std::lock_guard lock(mutex_); return g_stop || have_status_; },
-                         std::chrono::duration<double>(timeout_s)) &&
-           !g_stop;
-  }
-  std::optional<msg::ControllerStatus> status() {
-    std::lock_guard lock(mutex_);
-    if (!have_status_) return std::nullopt;
-    return status_;
-  }
+  bool wait_controller(double timeout_s) { return deploy_.wait_controller(timeout_s); }
+  bool wait_first_status(double timeout_s) { return deploy_.wait_first_status(timeout_s); }
+  std::optional<msg::ControllerStatus> status() { return deploy_.status(); }
   std::optional<msg::Policy> latest_policy() {
     std::lock_guard lock(mutex_);
     return latest_policy_;
   }
 
   void publish(const policy::Policy& p) {
-    const msg::Policy m = controller::to_msg(p);
-    {
-      std::lock_guard lock(mutex_);
-      published_any_ = true;
-    }
-    if (!policy_writer_->write(m)) throw std::runtime_error("DDS write of policy version " + std::to_string(p.version) + " failed");
+    mark_published();
+    deploy_.publish(p);
   }
-
+  controller::ShadowGate run_shadow(const policy::Policy& p, const controller::ShadowCriteria& criteria) {
+    mark_published();
+    return deploy_.run_shadow(p, criteria);
+  }
   // "live", "rejected: reason" or "unconfirmed: ..." once the status settles.
-  std::string confirm(std::uint64_t version, double timeout_s) {
-    std::string outcome;
-    const bool ok = hil::wait_for(
-        [&] {
-          if (g_stop) return true;
-          std::lock_guard lock(mutex_);
-          if (!have_status_) return false;
-          if (status_.active_version() == version) {
-            outcome = "live";
-            return true;
-          }
-          if (status_.last_rejected_version() == version) {
-            outcome = "rejected: " + std::string(status_.last_rejection_reason());
-            return true;
-          }
-          return false;
-        },
-        std::chrono::duration<double>(timeout_s));
-    if (!ok || outcome.empty()) {
-      const auto s = status();
-      outcome = "unconfirmed: the controller status did not report version " + std::to_string(version) +
-                " within " + num(timeout_s) + " s (active " + (s ? std::to_string(s->active_version()) : "none") + ")";
-    }
-    return outcome;
-  }
+  std::string confirm(std::uint64_t version, double timeout_s) { return deploy_.confirm(version, timeout_s); }
 
   void set_recording(bool on) { recording_.store(on); }
   void take(std::map<std::uint64_t, ObsRecord>& obs, std::map<std::uint64_t, ActRecord>& acts) {
@@ -222,18 +187,20 @@ class Link {
   }
 
  private:
+  void mark_published() {
+    std::lock_guard lock(mutex_);
+    published_any_ = true;
+  }
+
   std::mutex mutex_;
-  msg::ControllerStatus status_;
-  bool have_status_ = false;
   std::optional<msg::Policy> latest_policy_;
   bool published_any_ = false;
   std::atomic<bool> recording_{false};
   LiveTracker live_;
   std::map<std::uint64_t, ObsRecord> obs_;
   std::map<std::uint64_t, ActRecord> acts_;
-  hil::DdsNode node_;  // last: its entities go before the state their listeners use
-  hil::Writer<msg::Policy>* policy_writer_ = nullptr;
-  hil::Reader<msg::ControllerStatus>* status_reader_ = nullptr;
+  hil::DdsNode node_;  // after the state its listeners use: its entities go first
+  trainer::PolicyPublisher deploy_;
 };
 
 // Transitions (obs k, action answering k by `version`, obs k+1 of the same episode)
@@ -344,6 +311,7 @@ void check_config(const TrainerNodeConfig& c) {
     throw std::invalid_argument("goal_shaping must be >= 0, got " + num(c.goal_shaping));
   }
   if (c.goal_shaping > 0 && c.plant != "cartpole") throw std::invalid_argument("goal_shaping: only the cart-pole has a pole to raise");
+  if (c.shadow_first) controller::check_shadow_criteria(c.shadow);
   if (c.until_live_success < 0) throw std::invalid_argument("until_live_success must be >= 0 (0: the planned rounds only)");
   if (c.until_live_success > 0) {
     if (c.plant != "cartpole") throw std::invalid_argument("until_live_success: only the cart-pole has a goal to hold");
@@ -465,10 +433,27 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     p.provenance_json = compact.dump();
     std::string outcome = "offline";
     if (link) {
-      link->publish(p);
-      run.event("published", {{"version", p.version}, {"model_fitness", prov.value("model_fitness", 0.0)},
-                              {"method", prov.value("method", "")}});
-      outcome = link->confirm(p.version, cfg.confirm_timeout_s);
+      // Shadow first, when there is an active policy to run beside (the exploration
+      // policy is the first to act and has nothing to be compared with).
+      const auto status = link->status();
+      const bool via_shadow = cfg.shadow_first && prov.value("method", "") != "exploration" && status &&
+                              status->active_version() != 0;
+      bool promote = true;
+      if (via_shadow) {
+        run.event("shadow", {{"version", p.version}, {"min_cycles", cfg.shadow.min_cycles}});
+        const controller::ShadowGate gate = link->run_shadow(p, cfg.shadow);
+        prov["shadow"] = shadow_json(gate);
+        run.event("shadow_verdict", {{"version", p.version}, {"shadow", prov["shadow"]}});
+        run.say("trainer: version " + std::to_string(p.version) + " in shadow: " + gate.reason());
+        promote = gate.verdict() == controller::ShadowGate::Verdict::kPassed;
+        if (!promote) outcome = "shadow failed: " + gate.reason();
+      }
+      if (promote) {
+        link->publish(p);
+        run.event("published", {{"version", p.version}, {"model_fitness", prov.value("model_fitness", 0.0)},
+                                {"method", prov.value("method", "")}});
+        outcome = link->confirm(p.version, cfg.confirm_timeout_s);
+      }
     }
     prov["outcome"] = outcome;
     const std::string base = "policies/v" + std::to_string(p.version);
@@ -478,6 +463,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
                          {"method", prov.value("method", "")}, {"complexity", policy::complexity(p)}};
     if (prov.contains("model_fitness")) entry["model_fitness"] = prov["model_fitness"];
     if (prov.contains("evaluations")) entry["evaluations"] = prov["evaluations"];
+    if (prov.contains("shadow")) entry["shadow"] = prov["shadow"];
     published.push_back(entry);
     run.event(outcome == "live" ? "live" : "not_live", {{"version", p.version}, {"outcome", outcome}});
     run.say("trainer: version " + std::to_string(p.version) + " (" + prov.value("method", "") + "): " + outcome);

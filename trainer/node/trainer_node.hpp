@@ -48,6 +48,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rt_controller/controller/shadow_gate.hpp"
+
 namespace fuzzyrl::trainer {
 
 struct TrainerNodeConfig {
@@ -150,6 +152,13 @@ struct TrainerNodeConfig {
   double discovery_timeout_s = 20.0;  // controller's policy reader and status writer
   double confirm_timeout_s = 10.0;    // a published version to show up in the status
   bool publish = true;                // false: offline (no DDS at all; --data only)
+  // Shadow promotion: while the controller runs an active version, every candidate
+  // except the exploration policy is first published as a shadow and promoted only
+  // when controller::ShadowGate passes it (min_cycles evaluations beside the active
+  // policy, no non-finite output, within the divergence bounds); one that fails is
+  // reported with the reason and never acts. shadow_first = false publishes directly.
+  bool shadow_first = true;
+  controller::ShadowCriteria shadow;
 };
 
 // One line of progress (also written to trainer.log).
