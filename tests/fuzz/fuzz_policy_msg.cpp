@@ -62,8 +62,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const policy::PlantSpec* spec = policy::find_plant_spec(p.plant);
   if (spec == nullptr) spec = &policy::cartpole_spec();  // a controller of some plant gets it
   controller::PolicyIntake intake(*spec, static_cast<std::size_t>(spec->history));
-  auto admitted = intake.admit(p, 0);
+  const auto slot = sample.shadow() ? controller::PolicyIntake::Slot::kShadow : controller::PolicyIntake::Slot::kActive;
+  auto admitted = intake.admit(p, 0, slot);
   if (std::holds_alternative<controller::Rejection>(admitted)) return 0;
+  // A shadow then promoted: the same rules as active pass the promotion check.
+  if (slot == controller::PolicyIntake::Slot::kShadow &&
+      std::holds_alternative<controller::Rejection>(intake.admit(p, 0))) {
+    fuzz::bug("an admitted shadow was refused as its own promotion");
+  }
 
   fuzz::check_evaluates_finitely(p, *spec);
   try {

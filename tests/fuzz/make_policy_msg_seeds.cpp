@@ -5,7 +5,7 @@
 // many rule bases, a provenance nesting deeper than the parser's bound), and 8 bytes
 // with a bad encapsulation (a first byte of 1), which ended the controller before its
 // reader type was made tolerant (idl/tolerant_type.hpp); regress_bad_encapsulation.cdr
-// is the fuzzer's own find of the same.
+// is the fuzzer's own find of the same; and the first policy as a shadow candidate.
 // Usage: fuzz_policy_msg_seeds OUT_DIR POLICY.json...   (not a fuzz target; built
 // with FUZZYRL_FUZZ, run by hand when the message type or the seeds change).
 #include <cmath>
@@ -104,6 +104,11 @@ int main(int argc, char** argv) {
     msg::Policy m = controller::to_msg(first);
     m.kind("fuzzy_logic");
     write_sample(m, dir + "/bad_unknown_kind.cdr");
+  }
+  {
+    msg::Policy m = controller::to_msg(first);
+    m.shadow(true);  // a shadow candidate: the intake's other slot
+    write_sample(m, dir + "/shadow_candidate.cdr");
   }
   return 0;
 }

@@ -77,6 +77,21 @@ struct BadCase {
   const char* expected;  // a substring of the message: the key and the reason
 };
 
+TEST(HilScenario, ShadowSectionIsReadWithTheGatesDefaults) {
+  const Scenario plain = parse_scenario(kMinimal, "t.toml", "/base");
+  EXPECT_FALSE(plain.shadow.enabled);
+  const Scenario s = parse_scenario(std::string(kMinimal) + "[shadow]\nat = 2.5\npolicy = \"c.json\"\ncycles = 30\n"
+                                                         "promote = false\nmax_p99 = 0.5\n",
+                                    "t.toml", "/base");
+  EXPECT_TRUE(s.shadow.enabled);
+  EXPECT_EQ(s.shadow.at_s, 2.5);
+  EXPECT_EQ(s.shadow.policy_path, "/base/c.json");
+  EXPECT_FALSE(s.shadow.promote);
+  EXPECT_EQ(s.shadow.criteria.min_cycles, 30u);
+  EXPECT_EQ(s.shadow.criteria.max_p99_diff, 0.5);
+  EXPECT_EQ(s.shadow.criteria.max_mean_diff, controller::ShadowCriteria{}.max_mean_diff) << "the gate's default";
+}
+
 TEST(HilScenario, BadInputNamesTheKeyAndTheReason) {
   const std::string m = kMinimal;
   const std::vector<std::pair<std::string, std::string>> cases{
@@ -110,6 +125,10 @@ TEST(HilScenario, BadInputNamesTheKeyAndTheReason) {
       {m + "[faults]\njitter = -0.1\n", "faults.jitter"},
       {m + "[faults.invalid_policy]\nkind = \"evil\"\n", "faults.invalid_policy.kind"},
       {m + "[ib]\nsetpoint = 120\n", "ib.setpoint"},
+      {m + "[shadow]\ncyles = 5\n", "shadow.cyles: unknown key"},
+      {m + "[shadow]\nmax_diff = 0\n", "shadow: shadow criteria: max_mean_diff must be in (0, 1]"},
+      {m + "[shadow]\ncycles = 0\n", "shadow.cycles: must be >= 1"},
+      {m + "verify_lockstep = true\n[shadow]\npolicy = \"c.json\"\n", "shadow.policy: verify_lockstep compares"},
       {m + "steps = [\n", "t.toml:"},
       {m + "episode_start = \"sometimes\"\n", "episode_start: must be"},
       {m + "episode_start = \"command\"\n[faults.plant_restart]\nat = 1.0\n", "episode_start: \"command\" does not work"},

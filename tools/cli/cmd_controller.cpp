@@ -140,11 +140,7 @@ void run_publish(const PublishOptions& o) {
     std::fprintf(stderr, "policy publish: version %llu in shadow, waiting for %llu evaluations...\n",
                  static_cast<unsigned long long>(p.version), static_cast<unsigned long long>(o.criteria.min_cycles));
     const controller::ShadowGate gate = deploy.run_shadow(p, o.criteria);
-    const auto& f = gate.figures();
-    out["shadow"] = {{"verdict", controller::verdict_name(gate.verdict())}, {"reason", gate.reason()},
-                     {"cycles", f.cycles}, {"seconds", f.seconds}, {"nonfinite", f.nonfinite},
-                     {"diff_mean", f.diff_mean}, {"diff_p99", f.diff_p99}, {"diff_max", f.diff_max},
-                     {"limit_share", f.limit_share}, {"exec_p99_us", f.exec_p99_us}};
+    out["shadow"] = trainer::shadow_report(gate);
     std::fprintf(stderr, "policy publish: version %llu in shadow: %s\n", static_cast<unsigned long long>(p.version),
                  gate.reason().c_str());
     if (gate.verdict() == controller::ShadowGate::Verdict::kPassed) {

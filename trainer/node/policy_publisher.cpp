@@ -116,4 +116,12 @@ controller::ShadowGate PolicyPublisher::run_shadow(const policy::Policy& p, cons
   return gate;
 }
 
+nlohmann::json shadow_report(const controller::ShadowGate& gate) {
+  const controller::ShadowFigures& f = gate.figures();
+  return {{"verdict", controller::verdict_name(gate.verdict())}, {"reason", gate.reason()},
+          {"cycles", f.cycles}, {"seconds", f.seconds}, {"nonfinite", f.nonfinite},
+          {"diff_mean", f.diff_mean}, {"diff_p99", f.diff_p99}, {"diff_max", f.diff_max},
+          {"limit_share", f.limit_share}, {"exec_p99_us", f.exec_p99_us}, {"action_range_width", gate.width()}};
+}
+
 }  // namespace fuzzyrl::trainer

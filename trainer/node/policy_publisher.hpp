@@ -15,6 +15,8 @@
 #include <optional>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "hil/dds_endpoints.hpp"
 #include "rt_controller/controller/shadow_gate.hpp"
 #include "rt_controller/policy/policy.hpp"
@@ -64,5 +66,9 @@ class PolicyPublisher {
   hil::Writer<msg::Policy>* shadow_writer_ = nullptr;
   hil::Reader<msg::ControllerStatus>* status_reader_ = nullptr;
 };
+
+// What a candidate showed in the shadow slot and the verdict, as the trainer's
+// provenance, the demo's report and `policy publish --json` give it.
+nlohmann::json shadow_report(const controller::ShadowGate& gate);
 
 }  // namespace fuzzyrl::trainer

@@ -108,15 +108,6 @@ struct ActRecord {
   bool hold;
 };
 
-// What a candidate showed in the shadow slot, for its provenance and the report.
-nlohmann::json shadow_json(const controller::ShadowGate& gate) {
-  const controller::ShadowFigures& f = gate.figures();
-  return {{"verdict", controller::verdict_name(gate.verdict())}, {"reason", gate.reason()},
-          {"cycles", f.cycles}, {"seconds", f.seconds}, {"nonfinite", f.nonfinite},
-          {"diff_mean", f.diff_mean}, {"diff_p99", f.diff_p99}, {"diff_max", f.diff_max},
-          {"limit_share", f.limit_share}, {"exec_p99_us", f.exec_p99_us}, {"action_range_width", gate.width()}};
-}
-
 // The node's DDS side: policy writer, status reader, policy reader (what is live
 // before we publish), observation/action readers for recording.
 class Link {
@@ -442,7 +433,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
       if (via_shadow) {
         run.event("shadow", {{"version", p.version}, {"min_cycles", cfg.shadow.min_cycles}});
         const controller::ShadowGate gate = link->run_shadow(p, cfg.shadow);
-        prov["shadow"] = shadow_json(gate);
+        prov["shadow"] = shadow_report(gate);
         run.event("shadow_verdict", {{"version", p.version}, {"shadow", prov["shadow"]}});
         run.say("trainer: version " + std::to_string(p.version) + " in shadow: " + gate.reason());
         promote = gate.verdict() == controller::ShadowGate::Verdict::kPassed;
