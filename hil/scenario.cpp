@@ -281,7 +281,7 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
     const std::string file = text(*sh, "policy", "", source, "shadow.");
     if (!file.empty()) p.policy_path = file.front() == '/' || base_dir.empty() ? file : base_dir + "/" + file;
     p.promote = flag(*sh, "promote", true, source, "shadow.");
-    p.criteria.min_cycles = count(*sh, "cycles", p.criteria.min_cycles, source, "shadow.", 1);
+    p.criteria.min_cycles = count(*sh, "cycles", p.criteria.min_cycles, source, "shadow.");
     p.criteria.min_seconds = number(*sh, "seconds", p.criteria.min_seconds, source, "shadow.", 0.0);
     p.criteria.max_mean_diff = number(*sh, "max_diff", p.criteria.max_mean_diff, source, "shadow.", 0.0);
     p.criteria.max_p99_diff = number(*sh, "max_p99", p.criteria.max_p99_diff, source, "shadow.", 0.0);

@@ -24,9 +24,11 @@ void check_shadow_criteria(const ShadowCriteria& c) {
   };
   positive_fraction("max_mean_diff", c.max_mean_diff);
   positive_fraction("max_p99_diff", c.max_p99_diff);
-  if (c.min_cycles == 0) throw std::invalid_argument("shadow criteria: min_cycles must be >= 1");
   if (!std::isfinite(c.min_seconds) || c.min_seconds < 0.0) {
     throw std::invalid_argument("shadow criteria: min_seconds must be >= 0");
+  }
+  if (c.min_cycles == 0 && c.min_seconds == 0.0) {
+    throw std::invalid_argument("shadow criteria: give min_cycles or min_seconds (both are 0)");
   }
   if (!(c.install_timeout_s > 0.0) || !(c.run_timeout_s > 0.0)) {
     throw std::invalid_argument("shadow criteria: the timeouts must be > 0");
@@ -54,9 +56,9 @@ ShadowGate::Verdict ShadowGate::tick(double now_s) {
                 " in the shadow slot within " + fixed(criteria_.install_timeout_s, 1) + " s");
   }
   if (installed_s_ >= 0.0 && now_s - installed_s_ > criteria_.run_timeout_s) {
-    return fail("too few cycles: " + std::to_string(figures_.cycles) + " of " + std::to_string(criteria_.min_cycles) +
-                " shadow evaluations within " + fixed(criteria_.run_timeout_s, 1) +
-                " s (is the plant running and the active policy answering?)");
+    return fail("too few cycles: " + std::to_string(figures_.cycles) + " of " +
+                std::to_string(std::max<std::uint64_t>(criteria_.min_cycles, 1)) + " shadow evaluations within " +
+                fixed(criteria_.run_timeout_s, 1) + " s (is the plant running and the active policy answering?)");
   }
   return verdict_;
 }
@@ -88,9 +90,10 @@ ShadowGate::Verdict ShadowGate::observe(const msg::ControllerStatus& s, double n
     return fail("non-finite output: " + std::to_string(figures_.nonfinite) + " of " + std::to_string(figures_.cycles) +
                 " shadow evaluations were NaN or inf");
   }
-  if (figures_.cycles < criteria_.min_cycles || figures_.seconds < criteria_.min_seconds) {
+  // At least one evaluation, whatever the criteria: no figures, no verdict.
+  if (figures_.cycles < std::max<std::uint64_t>(criteria_.min_cycles, 1) || figures_.seconds < criteria_.min_seconds) {
     reason_ = "running in shadow: " + std::to_string(figures_.cycles) + " of " + std::to_string(criteria_.min_cycles) +
-              " evaluations";
+              " evaluations, " + fixed(figures_.seconds, 1) + " of " + fixed(criteria_.min_seconds, 1) + " s";
     return tick(now_s);
   }
   const double mean_bound = criteria_.max_mean_diff * width_;

@@ -6,7 +6,8 @@
 // until the verdict is no longer kWaiting, and publish it as active only on kPassed.
 //
 // A candidate passes when the shadow slot has evaluated it on at least `min_cycles`
-// observations and for at least `min_seconds`, without one non-finite output, and its
+// observations (N cycles) and for at least `min_seconds` (S seconds; give either, or
+// both: the unset one is 0), without one non-finite output, and its
 // mean and p99 absolute action difference to the active policy are within the bounds
 // (fractions of the narrowest action range width). It fails at once on a non-finite
 // output, a rejection of its version, or another shadow replacing it; and when the
@@ -23,8 +24,8 @@
 namespace fuzzyrl::controller {
 
 struct ShadowCriteria {
-  std::uint64_t min_cycles = 100;  // shadow evaluations (one per answered observation)
-  double min_seconds = 0.0;        // and at least this long in the slot
+  std::uint64_t min_cycles = 100;  // shadow evaluations (one per answered observation); 0: min_seconds only
+  double min_seconds = 0.0;        // and at least this long in the slot (0: min_cycles only)
   double max_mean_diff = 0.75;     // mean |shadow - active|, fraction of the action range width
   double max_p99_diff = 1.0;       // p99 of it (1.0: no bound beyond the range)
   double install_timeout_s = 10.0;

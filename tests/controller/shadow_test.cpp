@@ -266,6 +266,23 @@ TEST(ControllerShadow, GateFailsOnDivergenceNonFiniteRejectionReplacementAndTime
   ShadowCriteria bad;
   bad.max_mean_diff = 0;
   EXPECT_THROW(check_shadow_criteria(bad), std::invalid_argument);
+  ShadowCriteria neither;
+  neither.min_cycles = 0;
+  EXPECT_THROW(check_shadow_criteria(neither), std::invalid_argument);
+}
+
+TEST(ControllerShadow, GateCanWaitForSecondsInsteadOfCycles) {
+  ShadowCriteria c;
+  c.min_cycles = 0;
+  c.min_seconds = 2.0;
+  ShadowGate gate(2, policy::cartpole_spec(), c, 0.0);
+  EXPECT_EQ(gate.observe(shadow_status(1, 2, 0, 0, 0), 0.5), ShadowGate::Verdict::kWaiting);  // installed at 0.5 s
+  EXPECT_EQ(gate.observe(shadow_status(1, 2, 5, 0.1, 0.2), 2.4), ShadowGate::Verdict::kWaiting) << "1.9 s in the slot";
+  EXPECT_EQ(gate.observe(shadow_status(1, 2, 7, 0.1, 0.2), 2.6), ShadowGate::Verdict::kPassed) << gate.reason();
+  ShadowGate idle(2, policy::cartpole_spec(), c, 0.0);
+  idle.observe(shadow_status(1, 2, 0, 0, 0), 0.5);
+  EXPECT_EQ(idle.observe(shadow_status(1, 2, 0, 0, 0), 3.0), ShadowGate::Verdict::kWaiting)
+      << "no evaluation yet: nothing to judge";
 }
 
 }  // namespace

@@ -127,7 +127,7 @@ TEST(HilScenario, BadInputNamesTheKeyAndTheReason) {
       {m + "[ib]\nsetpoint = 120\n", "ib.setpoint"},
       {m + "[shadow]\ncyles = 5\n", "shadow.cyles: unknown key"},
       {m + "[shadow]\nmax_diff = 0\n", "shadow: shadow criteria: max_mean_diff must be in (0, 1]"},
-      {m + "[shadow]\ncycles = 0\n", "shadow.cycles: must be >= 1"},
+      {m + "[shadow]\ncycles = 0\n", "shadow: shadow criteria: give min_cycles or min_seconds"},
       {m + "verify_lockstep = true\n[shadow]\npolicy = \"c.json\"\n", "shadow.policy: verify_lockstep compares"},
       {m + "steps = [\n", "t.toml:"},
       {m + "episode_start = \"sometimes\"\n", "episode_start: must be"},

@@ -9,9 +9,9 @@ namespace fuzzyrl::cli {
 
 inline void add_shadow_criteria_options(CLI::App* cmd, controller::ShadowCriteria& c) {
   cmd->add_option("--shadow-cycles", c.min_cycles,
-                  "shadow promotion: evaluations beside the active policy before a candidate may act")
+                  "shadow promotion: evaluations beside the active policy before a candidate may act (0: --shadow-seconds only)")
       ->capture_default_str();
-  cmd->add_option("--shadow-seconds", c.min_seconds, "shadow promotion: and at least this long in the shadow slot")
+  cmd->add_option("--shadow-seconds", c.min_seconds, "shadow promotion: and at least this many seconds in the shadow slot (0: --shadow-cycles only)")
       ->capture_default_str();
   cmd->add_option("--shadow-max-diff", c.max_mean_diff,
                   "shadow promotion: bound on the mean |shadow - active| action, as a fraction of the action range")
