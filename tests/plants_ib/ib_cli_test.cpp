@@ -113,7 +113,10 @@ TEST_F(PlantsIbCli, MalformedFileNamesLineAndColumn) {
   });
   const auto r = run(path.string() + " --setpoint 50 --json");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_TRUE(r.out.empty()) << r.out;
+  // With --json the error is also the one JSON object on stdout.
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["exit_code"], 2);
+  EXPECT_NE(j["error"].get<std::string>().find("line 50"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("line 50"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("'v'"), std::string::npos) << r.err;
 }

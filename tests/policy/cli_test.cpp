@@ -168,3 +168,91 @@ TEST(PolicyCli, ExportWritesFclAndFll) {
 }
 
 }  // namespace
+
+namespace {
+
+// A front file as `fuzzyrl fgprl --out` writes it (format "fuzzyrl.fgprl_front"), its
+// members' policies made by `policy random` (the search itself is tested elsewhere).
+std::string front_file() {
+  nlohmann::json members = nlohmann::json::array();
+  for (const char* rules : {"1", "3"}) {
+    const std::string path = (work_dir() / (std::string("m") + rules + ".json")).string();
+    const Result r = run(std::string("policy random --plant cartpole --seed 4 --rules ") + rules +
+                         " --inputs-per-rule 2 --out " + path);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const auto policy = nlohmann::json::parse(slurp(path));
+    const Result shown = run("policy show --json " + path);
+    const int c = nlohmann::json::parse(shown.out)["complexity"].get<int>();
+    members.push_back({{"complexity", c}, {"model_fitness", -90.0 - std::stoi(rules)}, {"real_fitness", -95.0},
+                       {"policy", policy}});
+  }
+  const std::string path = (work_dir() / "front.json").string();
+  std::ofstream(path) << nlohmann::json{{"format", "fuzzyrl.fgprl_front"}, {"format_version", 1}, {"plant", "cartpole"},
+                                        {"members", members}, {"curve", nlohmann::json::array()}}
+                             .dump(1);
+  return path;
+}
+
+}  // namespace
+
+TEST(PolicyCli, FrontMembersAreReadByComplexity) {
+  const std::string front = front_file();
+  const auto members = nlohmann::json::parse(slurp(front))["members"];
+  const std::string c = std::to_string(members[1]["complexity"].get<int>());
+  // Without --member: the members are listed, a usage error (exit 2), not "curve: unknown field".
+  const Result list = run("policy show " + front);
+  EXPECT_EQ(list.exit_code, 2);
+  EXPECT_NE(list.err.find("FGPRL front of 2 members"), std::string::npos) << list.err;
+  EXPECT_NE(list.err.find("--member " + c), std::string::npos) << list.err;
+  const Result show = run("policy show --json " + front + " --member " + c);
+  ASSERT_EQ(show.exit_code, 0) << show.err;
+  EXPECT_EQ(nlohmann::json::parse(show.out)["complexity"].get<int>(), std::stoi(c));
+  const Result valid = run("policy validate --json " + front + " --member " + c);
+  ASSERT_EQ(valid.exit_code, 0) << valid.err;
+  EXPECT_EQ(nlohmann::json::parse(valid.out)["valid"], true);
+  EXPECT_EQ(nlohmann::json::parse(valid.out)["member"].get<int>(), std::stoi(c));
+  const Result fcl = run("policy export --format fcl " + front + " --member " + c);
+  ASSERT_EQ(fcl.exit_code, 0) << fcl.err;
+  EXPECT_NE(fcl.out.find("FUNCTION_BLOCK"), std::string::npos);
+  const fs::path csv = work_dir() / "front_states.csv";
+  std::ofstream(csv) << "theta,theta_dot,rho,rho_dot\n0.1,0.2,0.3,0.4\n";
+  const Result eval = run("policy eval " + front + " --member " + c + " --input " + csv.string());
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  EXPECT_EQ(std::count(eval.out.begin(), eval.out.end(), '\n'), 2);
+  const Result missing = run("policy show " + front + " --member 99999");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("no member of complexity 99999"), std::string::npos) << missing.err;
+  const Result not_front = run("policy show " + policy_file() + " --member 3");
+  EXPECT_EQ(not_front.exit_code, 2);
+  EXPECT_NE(not_front.err.find("is a policy file, not an FGPRL front"), std::string::npos) << not_front.err;
+}
+
+TEST(PolicyCli, ExitCodesAreTheDocumentedOnesAndJsonErrorsAreOneObject) {
+  EXPECT_EQ(run("policy show --no-such-option x").exit_code, 2) << "an unknown option (CLI11 said 109)";
+  EXPECT_EQ(run("policy").exit_code, 2) << "a missing subcommand (CLI11 said 106)";
+  EXPECT_EQ(run("--help").exit_code, 0);
+  const Result help = run("--help");
+  EXPECT_NE(help.out.find("Exit codes (every subcommand): 0 ok; 1 a check failed"), std::string::npos) << help.out;
+  const Result bad = run("policy show --json " + (work_dir() / "absent.json").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  const auto j = nlohmann::json::parse(bad.out);  // exactly one JSON document on stdout
+  EXPECT_EQ(j["exit_code"], 2);
+  EXPECT_EQ(j["command"], "fuzzyrl policy show");
+  EXPECT_NE(j["error"].get<std::string>().find("absent.json"), std::string::npos) << j.dump();
+  const Result parse = run("policy show --json --bogus");
+  EXPECT_EQ(parse.exit_code, 2);
+  EXPECT_EQ(nlohmann::json::parse(parse.out)["exit_code"], 2);
+}
+
+TEST(PolicyCli, VersionNamesTheCommitCompilerAndFlags) {
+  const Result r = run("version --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"version", "commit", "build_type", "compiler", "cxx_flags", "native"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  const std::string commit = j["commit"].get<std::string>();
+  const bool hex = commit.size() >= 40 && commit.substr(0, 40).find_first_not_of("0123456789abcdef") == std::string::npos;
+  EXPECT_TRUE(hex || commit.rfind("unknown", 0) == 0) << commit;
+  EXPECT_FALSE(j["compiler"].get<std::string>().empty());
+}

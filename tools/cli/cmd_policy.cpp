@@ -1,5 +1,5 @@
 // `fuzzyrl policy ...`: read, check, render, export, evaluate and generate policy files.
-//   show FILE [--json]                      the rules as an engineer reads them
+//   show FILE [--member C] [--json]         the rules as an engineer reads them (C: a front's member)
 //   validate FILE [--plant P] [--json]      exit 1 (with the reason) if invalid
 //   export --format fll|fcl FILE [--out F]  fuzzylite FLL or IEC 61131-7 FCL
 //   eval FILE --input states.csv [--out F]  actions per CSV row (header = input names)
@@ -7,14 +7,17 @@
 //   publish FILE [--shadow [--promote]]     to the running controller (cmd_controller.cpp)
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "rt_controller/policy/bounded_json.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/export.hpp"
 #include "rt_controller/policy/policy_json.hpp"
@@ -28,13 +31,68 @@ namespace {
 
 using namespace fuzzyrl::policy;
 
-// A policy file read and validated against the plant it names; errors become UserError.
-Policy load(const std::string& path) {
+// An FGPRL front file (`fuzzyrl fgprl --out`, format "fuzzyrl.fgprl_front") holds one
+// policy per member, named by its complexity. nullopt for any other file.
+std::optional<nlohmann::json> read_front(const std::string& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > Limits{}.max_file_bytes) return std::nullopt;  // read_policy_file() names the problem
+  std::ostringstream text;
+  try {
+    std::ifstream in = open_input_file(path, std::ios::binary);
+    text << in.rdbuf();
+  } catch (const std::exception&) {
+    return std::nullopt;  // read_policy_file() names the problem
+  }
+  try {
+    nlohmann::json j = parse_bounded_json(text.str());
+    if (j.is_object() && j.value("format", "") == "fuzzyrl.fgprl_front" && j.contains("members")) return j;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+std::string member_list(const nlohmann::json& front) {
+  std::string list;
+  for (const auto& m : front["members"]) {
+    char line[160];
+    std::snprintf(line, sizeof line, "\n  --member %d   model fitness %.2f, real fitness %.2f", m.value("complexity", -1),
+                  m.value("model_fitness", 0.0), m.value("real_fitness", 0.0));
+    list += line;
+  }
+  return list;
+}
+
+// A policy file, or with `member` >= 0 the member of that complexity of a front file,
+// read and validated against the plant it names; errors become UserError.
+Policy load(const std::string& path, int member = -1) {
+  if (const auto front = read_front(path)) {
+    if (member < 0) {
+      throw UserError(path + " is an FGPRL front of " + std::to_string((*front)["members"].size()) +
+                      " members; pick one by its complexity:" + member_list(*front));
+    }
+    for (const auto& m : (*front)["members"]) {
+      if (m.value("complexity", -1) != member || !m.contains("policy")) continue;
+      try {
+        return parse_policy(m["policy"].dump());
+      } catch (const ValidationError& e) {
+        throw UserError(path + ": member " + std::to_string(member) + ": " + e.what());
+      }
+    }
+    throw UserError(path + ": no member of complexity " + std::to_string(member) + "; the members:" + member_list(*front));
+  }
+  if (member >= 0) throw UserError("--member: " + path + " is a policy file, not an FGPRL front");
   try {
     return read_policy_file(path);
   } catch (const ValidationError& e) {
     throw UserError(e.what());
   }
+}
+
+void add_member_option(CLI::App* cmd, int& member) {
+  cmd->add_option("--member", member,
+                  "with an FGPRL front file (fuzzyrl fgprl --out): the member of this complexity (without it the "
+                  "members are listed)");
 }
 
 const PlantSpec& spec_of(const Policy& policy) { return *find_plant_spec(policy.plant); }
@@ -56,10 +114,12 @@ void add_show(CLI::App& parent) {
   auto* cmd = parent.add_subcommand("show", "Print the rules as an engineer reads them, complexity, inputs used");
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  cmd->add_option("file", *file, "Policy file (JSON)")->required();
+  auto member = std::make_shared<int>(-1);
+  cmd->add_option("file", *file, "Policy file (JSON), or an FGPRL front file with --member")->required();
+  add_member_option(cmd, *member);
   cmd->add_flag("--json", *json, "Print one JSON object");
-  cmd->callback([file, json] {
-    const Policy policy = load(*file);
+  cmd->callback([file, json, member] {
+    const Policy policy = load(*file, *member);
     const std::string text = *json ? render_json(policy, spec_of(policy)) + "\n" : render_text(policy, spec_of(policy));
     emit(text, "");
   });
@@ -71,14 +131,19 @@ void add_validate(CLI::App& parent) {
   auto file = std::make_shared<std::string>();
   auto plant = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  cmd->add_option("file", *file, "Policy file (JSON)")->required();
+  auto member = std::make_shared<int>(-1);
+  cmd->add_option("file", *file, "Policy file (JSON), or an FGPRL front file with --member")->required();
   cmd->add_option("--plant", *plant, "Plant the policy must be for (cartpole, ib)");
+  add_member_option(cmd, *member);
   cmd->add_flag("--json", *json, "Print one JSON object");
-  cmd->callback([file, plant, json] {
+  cmd->callback([file, plant, json, member] {
     nlohmann::ordered_json result{{"file", *file}};
+    if (*member >= 0) result["member"] = *member;
     std::string error;
     try {
-      const Policy policy = read_policy_file(*file);
+      // A front member is read as the member's policy; a front file without --member
+      // is a usage error (exit 2, the members listed), not an invalid policy.
+      const Policy policy = *member >= 0 || read_front(*file) ? load(*file, *member) : read_policy_file(*file);
       if (!plant->empty() && policy.plant != *plant) {
         error = "plant: policy is for plant '" + policy.plant + "', expected '" + *plant + "'";
       } else {
@@ -111,7 +176,9 @@ void add_export(CLI::App& parent) {
   auto out = std::make_shared<std::string>();
   auto options = std::make_shared<ExportOptions>();
   auto exact = std::make_shared<bool>(false);
-  cmd->add_option("file", *file, "Policy file (JSON)")->required();
+  auto member = std::make_shared<int>(-1);
+  cmd->add_option("file", *file, "Policy file (JSON), or an FGPRL front file with --member")->required();
+  add_member_option(cmd, *member);
   cmd->add_option("--format", *format, "fll or fcl")->required();
   cmd->add_option("--out", *out, "Output file (default: stdout)");
   cmd->add_option("--fcl-points", options->fcl_points, "FCL: points per sampled Gaussian (default 201)")
@@ -120,12 +187,12 @@ void add_export(CLI::App& parent) {
   cmd->add_flag("--exact-weights", *exact,
                 "Give every rule the weight 2^900 (cancels in the average) so fuzzylite keeps rules "
                 "whose activation is below its 1e-6 tolerance");
-  cmd->callback([file, format, out, options, exact] {
+  cmd->callback([file, format, out, options, exact, member] {
     if (*format != "fll" && *format != "fcl") throw UserError("--format: expected fll or fcl, got '" + *format + "'");
     if (options->fcl_points < 3) throw UserError("--fcl-points: need at least 3, got " + std::to_string(options->fcl_points));
     if (!(options->range_sigmas > 0)) throw UserError("--range-sigmas: must be > 0");
     if (*exact) options->rule_weight = kExactRuleWeight;
-    const Policy policy = load(*file);
+    const Policy policy = load(*file, *member);
     emit(*format == "fll" ? export_fll(policy, spec_of(policy), *options) : export_fcl(policy, spec_of(policy), *options),
          *out);
   });
@@ -202,13 +269,15 @@ void add_eval(CLI::App& parent) {
   auto out = std::make_shared<std::string>();
   auto average = std::make_shared<bool>(false);
   auto json = std::make_shared<bool>(false);
-  cmd->add_option("file", *file, "Policy file (JSON)")->required();
+  auto member = std::make_shared<int>(-1);
+  cmd->add_option("file", *file, "Policy file (JSON), or an FGPRL front file with --member")->required();
+  add_member_option(cmd, *member);
   cmd->add_option("--input", *input, "CSV with a header of plant input names, one state per row")->required();
   cmd->add_option("--out", *out, "Output CSV (default: stdout)");
   cmd->add_flag("--weighted-average", *average, "Print the weighted averages before tanh (what fuzzylite computes)");
   cmd->add_flag("--json", *json, "Print one JSON object {columns, rows}");
-  cmd->callback([file, input, out, average, json] {
-    const Policy policy = load(*file);
+  cmd->callback([file, input, out, average, json, member] {
+    const Policy policy = load(*file, *member);
     const PlantSpec& spec = spec_of(policy);
     const CompiledPolicy compiled = CompiledPolicy::compile(policy, spec);
     const StateTable table = read_states(*input, spec, compiled);

@@ -1,24 +1,31 @@
-// `fuzzyrl version`: what this build is.
+// `fuzzyrl version`: what this build is: version, source commit, build type, compiler
+// and flags (-march=native when FUZZYRL_NATIVE is on: its figures are this CPU's).
 #include <cstdio>
 #include <memory>
 
 #include <nlohmann/json.hpp>
 
+#include "fuzzyrl_build_info.hpp"
 #include "tools/cli/command.hpp"
 
 namespace fuzzyrl::cli {
 namespace {
 
 const Registrar kRegistrar{"version", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("version", "Print the fuzzyrl version and build settings");
+  auto* cmd = app.add_subcommand("version", "Print the fuzzyrl version, source commit and build settings");
   auto json = std::make_shared<bool>(false);
   cmd->add_flag("--json", *json, "Print one JSON object");
   cmd->callback([json] {
-    nlohmann::json j{{"name", "fuzzyrl"}, {"version", FUZZYRL_VERSION}, {"build_type", FUZZYRL_BUILD_TYPE}};
+    const bool native = FUZZYRL_NATIVE_BUILD;
+    nlohmann::json j{{"name", "fuzzyrl"},         {"version", FUZZYRL_VERSION},
+                     {"commit", FUZZYRL_COMMIT},  {"build_type", FUZZYRL_BUILD_TYPE},
+                     {"compiler", FUZZYRL_CXX_COMPILER}, {"cxx_flags", FUZZYRL_CXX_FLAGS},
+                     {"native", native}};
     if (*json) {
       std::printf("%s\n", j.dump().c_str());
     } else {
-      std::printf("fuzzyrl %s (%s)\n", FUZZYRL_VERSION, FUZZYRL_BUILD_TYPE);
+      std::printf("fuzzyrl %s (%s)\ncommit %s\ncompiler %s, flags:%s%s\n", FUZZYRL_VERSION, FUZZYRL_BUILD_TYPE,
+                  FUZZYRL_COMMIT, FUZZYRL_CXX_COMPILER, FUZZYRL_CXX_FLAGS, native ? " -march=native" : "");
     }
   });
 }};

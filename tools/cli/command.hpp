@@ -5,8 +5,11 @@
 // Conventions for every subcommand:
 //  - figures go to stdout; with --json exactly one JSON object and nothing else;
 //  - progress and diagnostics go to stderr;
-//  - bad input throws UserError (exit 2, "fuzzyrl <cmd>: error: ..."); a failed
-//    check (e.g. a replay mismatch) returns exit code 1 via set_exit_code().
+//  - bad input throws UserError (exit 2, "fuzzyrl <cmd> <sub>: error: ..."), as does
+//    every parse error of CLI11; a failed check (e.g. a replay mismatch) returns exit
+//    code 1 via set_exit_code(); any other exception is a failed run (exit 3). With
+//    --json an error is also printed as {"error", "exit_code", "command"} on stdout
+//    (main.cpp; the codes are listed in `fuzzyrl --help`).
 #include <functional>
 #include <stdexcept>
 #include <string>

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <utility>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "tools/cli/command.hpp"
 #include "trainer/distributed/cluster.hpp"
@@ -74,6 +77,36 @@ int finish(int code) {
   return code;
 }
 
+// The exit codes every subcommand shares (also in `fuzzyrl --help`).
+constexpr int kExitUsage = 2;    // a usage or input error: an option, a file, a value
+constexpr int kExitFailure = 3;  // the work failed: DDS, a child process, the file system
+
+bool wants_json(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--json") return true;
+  }
+  return false;
+}
+
+// An error ends the command: the message on stderr and, with --json, also as the one
+// JSON object on stdout, so that a script reading stdout sees it.
+int fail(int code, const std::string& command, const std::string& message, bool json) {
+  if (json) std::printf("%s\n", nlohmann::json{{"error", message}, {"exit_code", code}, {"command", command}}.dump().c_str());
+  return finish(code);
+}
+
+std::string command_path(const CLI::App& app) {
+  std::string path = "fuzzyrl";
+  const CLI::App* at = &app;
+  while (true) {
+    const auto subs = at->get_subcommands();
+    if (subs.empty()) break;
+    at = subs.front();
+    path += " " + at->get_name();
+  }
+  return path;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -100,24 +133,34 @@ int main(int argc, char** argv) {
       "tools/dds-security), FUZZYRL_RANK_TIMEOUT (under MPI: seconds rank 0 waits for a\n"
       "rank's answer before it ends the job; default 120).\n"
       "Under mpirun or srun, fpsrl, fgprl and trainer run spread their evaluations over the ranks (README,\n"
-      "\"On a cluster\").");
+      "\"On a cluster\").\n"
+      "Exit codes (every subcommand): 0 ok; 1 a check failed (an invalid policy, a replay mismatch, a rejected\n"
+      "or failed deployment, a target not met); 2 a usage or input error (an option, a file, a value); 3 the\n"
+      "work failed (DDS, a child process, the file system). With --json an error is also one JSON object on\n"
+      "stdout: {\"error\", \"exit_code\", \"command\"}.");
   // Registration order depends on static initialisation; sort for a stable --help.
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [name, setup] : commands) setup(app);
   guard_options(app);
 
+  const bool json = wants_json(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return finish(app.exit(e));
+    // --help and friends (CLI11's exit code 0) print and end normally; every other
+    // parse error (CLI11 numbers them 101-127) is a usage error.
+    const int cli11_code = app.exit(e);
+    if (cli11_code == 0) return finish(0);
+    return fail(kExitUsage, command_path(app), e.what(), json);
   } catch (const UserError& e) {
-    const auto* sub = app.get_subcommands().empty() ? nullptr : app.get_subcommands().front();
-    std::fprintf(stderr, "fuzzyrl%s%s: error: %s\n", sub ? " " : "", sub ? sub->get_name().c_str() : "", e.what());
-    return finish(2);
+    const std::string command = command_path(app);
+    std::fprintf(stderr, "%s: error: %s\n", command.c_str(), e.what());
+    return fail(kExitUsage, command, e.what(), json);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "fuzzyrl: error: %s\n", e.what());
-    return finish(3);
+    const std::string command = command_path(app);
+    std::fprintf(stderr, "%s: error: %s\n", command.c_str(), e.what());
+    return fail(kExitFailure, command, e.what(), json);
   }
   return finish(exit_code());
 }
