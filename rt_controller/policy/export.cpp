@@ -98,16 +98,22 @@ std::string antecedent(const Rule& rule, std::size_t b, std::size_t r, const std
   return text;
 }
 
-// Evenly spaced samples of a Gaussian over centre +- k sigma, plus the variable's range
-// ends when they lie outside, so interpolation never clamps inside the range.
+// Evenly spaced samples of a Gaussian over centre +- k sigma cut to the variable's
+// range, plus the range ends when they lie outside that window, so that every point is
+// inside the RANGE the variable declares and interpolation never clamps inside it.
 std::string gaussian_points(double c, double sigma, const ExportedInput& input, const ExportOptions& options) {
   std::vector<double> xs;
   const int n = std::max(options.fcl_points, 3);
-  const double lo = c - options.fcl_sigmas * sigma;
-  const double hi = c + options.fcl_sigmas * sigma;
-  if (input.low < lo) xs.push_back(input.low);
-  for (int i = 0; i < n; ++i) xs.push_back(lo + (hi - lo) * i / (n - 1));
-  if (input.high > hi) xs.push_back(input.high);
+  const double lo = std::max(c - options.fcl_sigmas * sigma, input.low);
+  const double hi = std::min(c + options.fcl_sigmas * sigma, input.high);
+  if (lo >= hi) {
+    // The whole window lies outside the range: the tails at the range ends.
+    xs = {input.low, input.high};
+  } else {
+    if (input.low < lo) xs.push_back(input.low);
+    for (int i = 0; i < n; ++i) xs.push_back(lo + (hi - lo) * i / (n - 1));
+    if (input.high > hi) xs.push_back(input.high);
+  }
   std::string text;
   for (double x : xs) {
     const double t = x - c;
@@ -142,6 +148,18 @@ std::vector<ExportedInput> exported_inputs(const Policy& policy, const PlantSpec
         ExportedInput& input = entry(spec.input_index(m.input));
         input.low = std::min(input.low, m.center - options.range_sigmas * m.sigma);
         input.high = std::max(input.high, m.center + options.range_sigmas * m.sigma);
+      }
+    }
+  }
+  // Never wider than the plant's physical range (theta within +-pi, not +-27.8 rad).
+  if (!spec.value_ranges.empty()) {
+    for (ExportedInput& input : inputs) {
+      const auto& r = spec.input_range(input.spec_index);
+      input.low = std::max(input.low, r.low);
+      input.high = std::min(input.high, r.high);
+      if (!(input.low < input.high)) {  // every term lies outside the range
+        input.low = r.low;
+        input.high = r.high;
       }
     }
   }
@@ -221,7 +239,9 @@ std::string export_fcl(const Policy& policy, const PlantSpec& spec, const Export
                     "// FCL has no Gaussian term: each membership exp(-(x - c)^2 / (2 sigma^2)) is sampled into\n"
                     "// a point list of " + std::to_string(options.fcl_points) + " points over c +- " +
                     num(options.fcl_sigmas) +
-                    " sigma (piecewise linear), so results differ slightly from the Gaussians.\n"
+                    " sigma, cut to the input's RANGE (piecewise linear), so results differ slightly from the\n"
+                    "// Gaussians. Each RANGE covers every centre +- " + num(options.range_sigmas) +
+                    " sigma, within the plant's physical range.\n"
                     "// Outputs are singletons with COGS, i.e. the weighted average before tanh; the action is\n";
   for (const RuleBase& base : policy.rule_bases) {
     out += "//   " + action_comment(base, action_of(spec, base.action)) + "\n";

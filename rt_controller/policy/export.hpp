@@ -19,10 +19,12 @@
 namespace fuzzyrl::policy {
 
 struct ExportOptions {
-  // Each input variable's range covers every centre +- this many sigma.
+  // Each input variable's range covers every centre +- this many sigma, cut to the
+  // plant's physical range (PlantSpec::value_ranges).
   double range_sigmas = 4.0;
-  // FCL: points per membership, spread evenly over centre +- fcl_sigmas sigma (plus the
-  // variable's range ends, so that no point list is extrapolated inside the range).
+  // FCL: points per membership, spread evenly over centre +- fcl_sigmas sigma cut to the
+  // variable's range (plus the range ends, so that no point list is extrapolated inside
+  // the range and no point lies outside it).
   int fcl_points = 201;
   double fcl_sigmas = 6.0;
   // Weight written on every rule ("with W"), 1 = none written. A common weight cancels in

@@ -2,6 +2,7 @@
 #include "rt_controller/policy/policy.hpp"
 
 #include <array>
+#include <numbers>
 
 namespace fuzzyrl::policy {
 namespace {
@@ -12,6 +13,8 @@ PlantSpec make_cartpole_spec() {
   spec.inputs = {"theta", "theta_dot", "rho", "rho_dot"};
   spec.actions = {ActionSpec{"force", -30.0, 30.0}};
   spec.history = 1;
+  spec.value_ranges = {{-std::numbers::pi, std::numbers::pi, "rad"}, {-20.0, 20.0, "rad/s"}, {-15.0, 15.0, "m"},
+                       {-12.0, 12.0, "m/s"}};
   return spec;
 }
 
@@ -28,6 +31,8 @@ PlantSpec make_ib_spec() {
   }
   spec.actions = {ActionSpec{"delta_v", -1.0, 1.0}, ActionSpec{"delta_g", -1.0, 1.0},
                   ActionSpec{"delta_h", -1.0, 1.0}};
+  // The benchmark's values are dimensionless: v, g, h, p in [0, 100], consumption and fatigue >= 0.
+  spec.value_ranges = {{0, 100, ""}, {0, 100, ""}, {0, 100, ""}, {0, 100, ""}, {0, 5000, ""}, {0, 300, ""}};
   return spec;
 }
 

@@ -33,8 +33,18 @@ struct PlantSpec {
   std::vector<std::string> inputs;   // every input name a policy may read, by index
   std::vector<ActionSpec> actions;   // one rule base per action, in this order
   int history = 1;                   // observation steps the inputs span (IB: 30)
+  // The physical range of each observation value (inputs.size() / history of them,
+  // the plant's observation_ranges(); a test checks they agree), and its unit ("" for
+  // the IB's dimensionless values), for exports and rule text an engineer reads.
+  struct ValueRange {
+    double low = 0.0, high = 0.0;
+    std::string unit;
+  };
+  std::vector<ValueRange> value_ranges;
   // Index of `input` in `inputs`, or -1. IB also accepts "p" for "p@0".
   int input_index(const std::string& input) const;
+  // The range of input `index` (any lag of the same observation value shares it).
+  const ValueRange& input_range(int index) const { return value_ranges[static_cast<std::size_t>(index) % value_ranges.size()]; }
 };
 
 // Cart-pole: inputs theta, theta_dot, rho, rho_dot; action force in [-30, 30] N.

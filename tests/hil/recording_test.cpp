@@ -162,3 +162,27 @@ TEST(HilAnalysis, FindsHoldAfterTheFaultAndRecoveryAfterIt) {
 
 }  // namespace
 }  // namespace fuzzyrl::hil
+
+namespace fuzzyrl::hil {
+namespace {
+
+// The policy runtime's physical ranges (exports, rule text) are the plants' own.
+TEST(HilPlants, PolicySpecRangesAreThePlantsObservationRanges) {
+  for (const char* name : {"cartpole", "ib"}) {
+    SCOPED_TRACE(name);
+    PlantChoice choice;
+    choice.name = name;
+    const auto plant = make_hil_plant(choice);
+    const policy::PlantSpec& spec = *policy::find_plant_spec(name);
+    const auto& ranges = plant->observation_ranges();
+    ASSERT_EQ(spec.value_ranges.size(), ranges.size());
+    for (std::size_t j = 0; j < ranges.size(); ++j) {
+      EXPECT_EQ(spec.value_ranges[j].low, ranges[j].low) << j;
+      EXPECT_EQ(spec.value_ranges[j].high, ranges[j].high) << j;
+    }
+    EXPECT_EQ(spec.input_range(static_cast<int>(spec.inputs.size()) - 1).high, ranges.back().high) << "lags share it";
+  }
+}
+
+}  // namespace
+}  // namespace fuzzyrl::hil

@@ -283,5 +283,57 @@ TEST(PolicyExport, FilesSayWhatTheyAre) {
   EXPECT_EQ(fl_identifier("c@13"), "c_13");
 }
 
+// Every FCL term's points lie inside the RANGE its variable declares, and every range
+// lies inside the plant's physical one: a policy with wide sigmas and a centre beyond
+// the range (theta 4 rad, sigma 6) used to give RANGE (-27.85 .. 27.85) with a term
+// starting at -40.35.
+TEST(PolicyExport, FclPointsStayInsideTheirPhysicalRange) {
+  Policy policy;
+  policy.plant = "cartpole";
+  policy.version = 1;
+  RuleBase base;
+  base.action = "force";
+  base.alpha = 1.0;
+  base.rules.push_back(Rule{{Membership{"theta", 4.0, 6.0}, Membership{"rho", 0.5, 0.1}}, 1.0});
+  base.rules.push_back(Rule{{Membership{"theta", -0.5, 0.3}, Membership{"rho_dot", 30.0, 1.0}}, -1.0});
+  policy.rule_bases.push_back(base);
+  const PlantSpec& spec = cartpole_spec();
+  const std::string fcl = export_fcl(policy, spec);
+  std::istringstream in(fcl);
+  std::string line;
+  double low = 0, high = 0;
+  std::string variable;
+  int terms = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("END_FUZZIFY", 0) == 0) variable.clear();
+    if (line.rfind("FUZZIFY ", 0) == 0) variable = line.substr(8);
+    if (const auto at = line.find("RANGE := ("); at != std::string::npos) {
+      ASSERT_EQ(std::sscanf(line.c_str() + at, "RANGE := (%lf .. %lf)", &low, &high), 2) << line;
+      if (variable.empty()) continue;  // the output's range
+      const auto& r = spec.input_range(spec.input_index(variable));
+      EXPECT_GE(low, r.low) << variable;
+      EXPECT_LE(high, r.high) << variable;
+      EXPECT_LT(low, high) << variable;
+    }
+    if (line.rfind("  TERM ", 0) != 0 || variable.empty()) continue;
+    ++terms;
+    for (std::size_t at = line.find('('); at != std::string::npos; at = line.find('(', at + 1)) {
+      double x = 0, y = 0;
+      ASSERT_EQ(std::sscanf(line.c_str() + at, "(%lf, %lf)", &x, &y), 2) << line;
+      EXPECT_GE(x, low) << variable << ": " << line.substr(0, 60);
+      EXPECT_LE(x, high) << variable << ": " << line.substr(0, 60);
+    }
+  }
+  EXPECT_EQ(terms, 4);
+  EXPECT_NE(fcl.find("cut to the input's RANGE"), std::string::npos) << "the header says how the points were made";
+  // The same policy still evaluates like ours inside the ranges (fuzzylite on the FCL).
+  ExportOptions options;
+  options.rule_weight = kExactRuleWeight;
+  const auto states = random_states(policy, spec, 81, 0.0);
+  const auto theirs = run_fuzzylite(policy, spec, export_fcl(policy, spec, options), "fcl", "clipped_fcl", states);
+  worst_difference(CompiledPolicy::compile(policy, spec), states, theirs, kFclTolerance, max_abs_output(policy),
+                   "clipped_fcl");
+}
+
 }  // namespace
 }  // namespace fuzzyrl::policy
