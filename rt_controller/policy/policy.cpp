@@ -11,7 +11,7 @@ PlantSpec make_cartpole_spec() {
   PlantSpec spec;
   spec.name = "cartpole";
   spec.inputs = {"theta", "theta_dot", "rho", "rho_dot"};
-  spec.actions = {ActionSpec{"force", -30.0, 30.0}};
+  spec.actions = {ActionSpec{"force", -30.0, 30.0, "N"}};
   spec.history = 1;
   spec.value_ranges = {{-std::numbers::pi, std::numbers::pi, "rad"}, {-20.0, 20.0, "rad/s"}, {-15.0, 15.0, "m"},
                        {-12.0, 12.0, "m/s"}};

@@ -26,6 +26,7 @@ struct ActionSpec {
   std::string name;
   double low = -1.0;
   double high = 1.0;
+  std::string unit;  // "N" for the cart-pole's force; "" for the IB's dimensionless deltas
 };
 
 struct PlantSpec {

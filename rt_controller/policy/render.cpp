@@ -51,6 +51,70 @@ std::string rule_text(const Rule& rule, const std::string& action) {
   return text;
 }
 
+bool is_any_condition(const Membership& m, const PlantSpec& spec) {
+  if (spec.value_ranges.empty()) return false;
+  const auto& r = spec.input_range(spec.input_index(m.input));
+  return m.sigma > r.high - r.low;
+}
+
+double action_when_alone(double output, double alpha, const ActionSpec& action) {
+  return (action.high + action.low) / 2.0 + (action.high - action.low) / 2.0 * std::tanh(alpha * output);
+}
+
+namespace {
+
+std::string with_unit(const std::string& number, const std::string& unit) {
+  return unit.empty() ? number : number + " " + unit;
+}
+
+bool centre_outside(const Membership& m, const PlantSpec& spec) {
+  if (spec.value_ranges.empty()) return false;
+  const auto& r = spec.input_range(spec.input_index(m.input));
+  return m.center < r.low || m.center > r.high;
+}
+
+}  // namespace
+
+std::string engineer_rule_text(const Rule& rule, const RuleBase& base, const PlantSpec& spec,
+                               const RenderOptions& options) {
+  std::string text;
+  for (const Membership& m : rule.dims) {
+    const bool any = is_any_condition(m, spec);
+    if (any && options.drop_any) continue;
+    const std::string unit = spec.value_ranges.empty() ? "" : spec.input_range(spec.input_index(m.input)).unit;
+    text += (text.empty() ? "IF " : " AND ") + m.input;
+    if (any) {
+      text += " is any (sigma " + with_unit(width_text(m.sigma), unit) + ", wider than its range)";
+      continue;
+    }
+    text += " is about " + with_unit(centre_text(m.center), unit) + " (sigma " + with_unit(width_text(m.sigma), unit) + ")";
+    if (centre_outside(m, spec)) text += " [centre outside the range]";
+  }
+  text = text.empty() ? "ALWAYS " : text + " THEN ";
+  const ActionSpec* action = action_spec(spec, base.action);
+  text += base.action + " " + output_text(rule.output);
+  if (action != nullptr) {
+    text += " (alone: " + with_unit(FUZZYRL_FORMAT("%+.3g", action_when_alone(rule.output, base.alpha, *action)), action->unit) + ")";
+  }
+  return text;
+}
+
+int mirrored_rule(const RuleBase& base, std::size_t rule) {
+  const Rule& a = base.rules[rule];
+  const auto close = [](double x, double y) { return std::fabs(x - y) <= 1e-9 * std::max({1.0, std::fabs(x), std::fabs(y)}); };
+  for (std::size_t i = 0; i < rule; ++i) {
+    const Rule& b = base.rules[i];
+    if (b.dims.size() != a.dims.size() || a.dims.empty() || !close(a.output, -b.output)) continue;
+    bool same = true;
+    for (std::size_t d = 0; d < a.dims.size() && same; ++d) {
+      same = a.dims[d].input == b.dims[d].input && close(a.dims[d].center, -b.dims[d].center) &&
+             close(a.dims[d].sigma, b.dims[d].sigma);
+    }
+    if (same) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 std::vector<std::string> used_input_names(const Policy& policy, const PlantSpec& spec) {
   std::vector<int> indices;
   for (const RuleBase& base : policy.rule_bases) {
@@ -67,7 +131,7 @@ std::vector<std::string> used_input_names(const Policy& policy, const PlantSpec&
   return names;
 }
 
-std::string render_text(const Policy& policy, const PlantSpec& spec) {
+std::string render_text(const Policy& policy, const PlantSpec& spec, const RenderOptions& options) {
   const CompiledPolicy compiled = CompiledPolicy::compile(policy, spec);
   std::string text = "policy for " + policy.plant + ", version " + std::to_string(policy.version) + "\n";
   text += "complexity: " + std::to_string(compiled.complexity()) + "\n";
@@ -75,6 +139,19 @@ std::string render_text(const Policy& policy, const PlantSpec& spec) {
   for (const std::string& name : used_input_names(policy, spec)) inputs += (inputs.empty() ? "" : ", ") + name;
   text += "inputs used: " + (inputs.empty() ? std::string("(none)") : inputs) + "\n";
   if (compiled.max_lag() > 0) text += "deepest lag: " + std::to_string(compiled.max_lag()) + "\n";
+  if (!spec.value_ranges.empty()) {
+    // Each observation value once (the IB's lags share theirs).
+    text += "input ranges:";
+    const std::size_t n = spec.value_ranges.size();
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto& r = spec.value_ranges[j];
+      std::string name = spec.inputs[j];
+      if (spec.history > 1) name = name.substr(0, name.find('@')) + "@k";
+      text += std::string(j ? ", " : " ") + name + " [" + FUZZYRL_FORMAT("%g", r.low) + ", " + FUZZYRL_FORMAT("%g", r.high) +
+              "]" + (r.unit.empty() ? "" : " " + r.unit);
+    }
+    text += "\n";
+  }
   if (policy.kind == PolicyKind::kUniformRandom) {
     text += "\nuniformly random actions (no rules), seed " + std::to_string(policy.random_seed) + ":\n";
     for (const ActionSpec& action : spec.actions) {
@@ -89,9 +166,15 @@ std::string render_text(const Policy& policy, const PlantSpec& spec) {
             " * tanh(" + FUZZYRL_FORMAT("%.3g", base.alpha) + " * weighted average of rule outputs)";
     const double offset = (action->high + action->low) / 2.0;
     if (offset != 0.0) text += " + " + FUZZYRL_FORMAT("%g", offset);
-    text += ", range [" + FUZZYRL_FORMAT("%g", action->low) + ", " + FUZZYRL_FORMAT("%g", action->high) + "]\n";
+    text += ", range [" + FUZZYRL_FORMAT("%g", action->low) + ", " + FUZZYRL_FORMAT("%g", action->high) + "]" +
+            (action->unit.empty() ? "" : " " + action->unit) + "\n";
+    text += "  (sigma: the Gaussian's width; \"alone\": the action when that rule alone fires" +
+            std::string(options.drop_any ? "; conditions wider than their input's range dropped" : "") + ")\n";
     for (std::size_t r = 0; r < base.rules.size(); ++r) {
-      text += "  rule " + std::to_string(r + 1) + ": " + rule_text(base.rules[r], base.action) + "\n";
+      text += "  rule " + std::to_string(r + 1) + ": " + engineer_rule_text(base.rules[r], base, spec, options);
+      const int mirror = mirrored_rule(base, r);
+      if (mirror >= 0) text += "   [= rule " + std::to_string(mirror + 1) + " mirrored]";
+      text += "\n";
     }
   }
   return text;
@@ -104,15 +187,28 @@ std::string render_json(const Policy& policy, const PlantSpec& spec) {
   for (const RuleBase& base : policy.rule_bases) {
     const ActionSpec* action = action_spec(spec, base.action);
     ojson rules = ojson::array();
-    for (const Rule& rule : base.rules) {
+    for (std::size_t r = 0; r < base.rules.size(); ++r) {
+      const Rule& rule = base.rules[r];
       ojson dims = ojson::array();
       for (const Membership& m : rule.dims) {
-        dims.push_back(ojson{{"input", m.input}, {"center", m.center}, {"sigma", m.sigma}});
+        dims.push_back(ojson{{"input", m.input}, {"center", m.center}, {"sigma", m.sigma},
+                             {"any", is_any_condition(m, spec)}, {"center_outside_range", centre_outside(m, spec)}});
       }
-      rules.push_back(ojson{{"text", rule_text(rule, base.action)}, {"output", rule.output}, {"dims", dims}});
+      const int mirror = mirrored_rule(base, r);
+      rules.push_back(ojson{{"text", rule_text(rule, base.action)},
+                            {"engineer_text", engineer_rule_text(rule, base, spec)},
+                            {"output", rule.output},
+                            {"action_when_alone", action_when_alone(rule.output, base.alpha, *action)},
+                            {"mirror_of", mirror >= 0 ? ojson(mirror + 1) : ojson(nullptr)},
+                            {"dims", dims}});
     }
-    bases.push_back(ojson{{"action", base.action}, {"alpha", base.alpha}, {"low", action->low},
+    bases.push_back(ojson{{"action", base.action}, {"unit", action->unit}, {"alpha", base.alpha}, {"low", action->low},
                           {"high", action->high}, {"rules", rules}});
+  }
+  ojson inputs = ojson::array();
+  for (const std::string& name : used_input_names(policy, spec)) {
+    const auto& r = spec.value_ranges.empty() ? PlantSpec::ValueRange{} : spec.input_range(spec.input_index(name));
+    inputs.push_back(ojson{{"name", name}, {"unit", r.unit}, {"low", r.low}, {"high", r.high}});
   }
   ojson doc{{"plant", policy.plant},
             {"version", policy.version},
@@ -120,6 +216,7 @@ std::string render_json(const Policy& policy, const PlantSpec& spec) {
             {"complexity", compiled.complexity()},
             {"inputs_used", used_input_names(policy, spec)},
             {"max_lag", compiled.max_lag()},
+            {"inputs", inputs},
             {"rule_bases", bases},
             {"provenance", policy.provenance_json.empty() ? ojson::object() : parse_bounded_json<ojson>(policy.provenance_json)}};
   return doc.dump();

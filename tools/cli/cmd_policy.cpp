@@ -115,12 +115,16 @@ void add_show(CLI::App& parent) {
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   auto member = std::make_shared<int>(-1);
+  auto render = std::make_shared<RenderOptions>();
   cmd->add_option("file", *file, "Policy file (JSON), or an FGPRL front file with --member")->required();
   add_member_option(cmd, *member);
+  cmd->add_flag("--short", render->drop_any,
+                "Drop the conditions marked \"any\" (sigma wider than the input's range): the same policy, shorter");
   cmd->add_flag("--json", *json, "Print one JSON object");
-  cmd->callback([file, json, member] {
+  cmd->callback([file, json, member, render] {
     const Policy policy = load(*file, *member);
-    const std::string text = *json ? render_json(policy, spec_of(policy)) + "\n" : render_text(policy, spec_of(policy));
+    const std::string text =
+        *json ? render_json(policy, spec_of(policy)) + "\n" : render_text(policy, spec_of(policy), *render);
     emit(text, "");
   });
 }
