@@ -826,6 +826,13 @@ void run(const Options& o) {
                   cell("swap_latency_p99_us").c_str(), cell("shadow_lateness_p99_vs_bare").c_str());
     }
   }
+  // Each target's rule beside the verdicts above (the same for every variant).
+  if (!runs.empty() && !runs[0]["summary"].empty()) {
+    std::printf("\nRules (each cell: median [min, max] over repeats, verdict on the median, repeats that met it):\n");
+    for (const auto& [name, target] : runs[0]["summary"].begin().value().items()) {
+      if (target.contains("rule")) std::printf("- %s: %s\n", name.c_str(), target["rule"].get<std::string>().c_str());
+    }
+  }
   std::printf("\nShadow policy (same size as the active one), with / without, same run (median [min, max] over repeats)\n"
               "| transport/tuning/security | trigger | lateness p99 us with | without | exec p99 us with | without | "
               "exec with/without | shadow evaluation p99 us |\n|---|---|---|---|---|---|---|---|\n");
