@@ -6,6 +6,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HIL_TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 
 add_library(fuzzyrl_hil STATIC
+  controller_status.cpp
   episodes.cpp
   fault_injector.cpp
   plant_node.cpp

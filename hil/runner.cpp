@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "hil/controller_status.hpp"
 #include "hil/dds_endpoints.hpp"
 #include "hil/process.hpp"
 #include "hil/recorder.hpp"
@@ -34,15 +35,6 @@ std::string tail_of(const std::string& path, std::size_t max_chars = 600) {
   ss << in.rdbuf();
   std::string s = ss.str();
   return s.size() > max_chars ? s.substr(s.size() - max_chars) : s;
-}
-
-const char* state_name(msg::ControllerState s) {
-  switch (s) {
-    case msg::ControllerState::STARTING: return "STARTING";
-    case msg::ControllerState::RUNNING: return "RUNNING";
-    case msg::ControllerState::HOLD: return "HOLD";
-  }
-  return "?";
 }
 
 // What the runner hears on the status topic, with arrival times.
@@ -633,30 +625,16 @@ class Runner {
       std::string prev;
       for (const auto& [t, st] : status_.samples) {
         std::ostringstream key;
-        key << state_name(st.state()) << st.active_version() << "/" << st.rejections() << "/" << st.shadow_version();
+        key << controller_state_name(st.state()) << st.active_version() << "/" << st.rejections() << "/" << st.shadow_version();
         if (key.str() != prev) {
-          timeline.push_back({{"t_ms", ms_between(t_start_, t)}, {"state", state_name(st.state())},
+          timeline.push_back({{"t_ms", ms_between(t_start_, t)}, {"state", controller_state_name(st.state())},
                               {"active_version", st.active_version()}, {"rejections", st.rejections()},
                               {"shadow_version", st.shadow_version()}});
           prev = key.str();
         }
       }
       if (!status_.samples.empty()) {
-        const auto& st = status_.samples.back().second;
-        last = {{"state", state_name(st.state())},
-                {"active_version", st.active_version()},
-                {"cycles", st.cycles()},
-                {"deadline_misses", st.deadline_misses()},
-                {"hold_entries", st.hold_entries()},
-                {"stale_cycles", st.stale_cycles()},
-                {"lateness_us", {{"p50", st.lateness_p50_us()}, {"p99", st.lateness_p99_us()}, {"max", st.lateness_max_us()}}},
-                {"exec_us", {{"p50", st.exec_p50_us()}, {"p99", st.exec_p99_us()}, {"max", st.exec_max_us()}}},
-                {"rejections", st.rejections()},
-                {"last_rejected_version", st.last_rejected_version()},
-                {"last_rejection_reason", st.last_rejection_reason()},
-                {"shadow_version", st.shadow_version()},
-                {"shadow_cycles", st.shadow_cycles()},
-                {"shadow_promotions", st.shadow_promotions()}};
+        last = controller_status_json(status_.samples.back().second);
       }
     }
     report_["controller"] = {{"last_status", last}, {"timeline", timeline}, {"status_samples", status_.size()}};

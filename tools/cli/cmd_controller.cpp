@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hil/controller_status.hpp"
 #include "hil/dds_endpoints.hpp"
 #include "trainer/node/policy_publisher.hpp"
 #include "idl/dds_participant.hpp"
@@ -20,45 +21,6 @@
 namespace fuzzyrl::cli {
 namespace {
 
-const char* state_name(msg::ControllerState s) {
-  switch (s) {
-    case msg::ControllerState::STARTING: return "STARTING";
-    case msg::ControllerState::RUNNING: return "RUNNING";
-    case msg::ControllerState::HOLD: return "HOLD";
-  }
-  return "?";
-}
-
-nlohmann::json shadow_figures_json(const msg::ControllerStatus& s) {
-  if (s.shadow_version() == 0) return nullptr;
-  return {{"version", s.shadow_version()}, {"cycles", s.shadow_cycles()}, {"nonfinite", s.shadow_nonfinite()},
-          {"diff_mean", s.shadow_diff_mean()}, {"diff_p99", s.shadow_diff_p99()}, {"diff_max", s.shadow_diff_max()},
-          {"limit_share", s.shadow_limit_share()}, {"exec_p99_us", s.shadow_exec_p99_us()},
-          {"exec_max_us", s.shadow_exec_max_us()}};
-}
-
-nlohmann::json status_json(const msg::ControllerStatus& s) {
-  return {{"plant", s.plant()},
-          {"state", state_name(s.state())},
-          {"active_version", s.active_version()},
-          {"cycles", s.cycles()},
-          {"deadline_misses", s.deadline_misses()},
-          {"hold_entries", s.hold_entries()},
-          {"stale_cycles", s.stale_cycles()},
-          {"lateness_us", {{"p50", s.lateness_p50_us()}, {"p99", s.lateness_p99_us()}, {"max", s.lateness_max_us()}}},
-          {"exec_us", {{"p50", s.exec_p50_us()}, {"p99", s.exec_p99_us()}, {"max", s.exec_max_us()}}},
-          {"last_swap_version", s.last_swap_version()},
-          {"rejections", s.rejections()},
-          {"last_rejected_version", s.last_rejected_version()},
-          {"last_rejection_reason", s.last_rejection_reason()},
-          {"rejected_observations", s.rejected_observations()},
-          {"invalid_observations", s.invalid_observations()},
-          {"invalid_actions", s.invalid_actions()},
-          {"actions_dropped", s.actions_dropped()},
-          {"shadow", shadow_figures_json(s)},
-          {"shadow_promotions", s.shadow_promotions()}};
-}
-
 std::string fixed(double v, int digits) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
@@ -67,7 +29,7 @@ std::string fixed(double v, int digits) {
 
 void print_status(const msg::ControllerStatus& s) {
   std::printf("controller (%s): %s, active version %llu, %llu cycles, %llu deadline misses\n", s.plant().c_str(),
-              state_name(s.state()), static_cast<unsigned long long>(s.active_version()),
+              hil::controller_state_name(s.state()), static_cast<unsigned long long>(s.active_version()),
               static_cast<unsigned long long>(s.cycles()), static_cast<unsigned long long>(s.deadline_misses()));
   std::printf("  lateness p50/p99/max %s / %s / %s us, execution p99 %s us\n", fixed(s.lateness_p50_us(), 1).c_str(),
               fixed(s.lateness_p99_us(), 1).c_str(), fixed(s.lateness_max_us(), 1).c_str(),
@@ -209,7 +171,7 @@ const Registrar kRegistrar{"controller", [](CLI::App& app) {
     }
     const msg::ControllerStatus s = *link.status();
     if (o->json) {
-      std::printf("%s\n", status_json(s).dump().c_str());
+      std::printf("%s\n", hil::controller_status_json(s).dump().c_str());
     } else {
       print_status(s);
     }
