@@ -14,17 +14,12 @@ namespace {
 
 using test::cartpole_obs;
 using test::cartpole_options;
+using test::drain;
 using test::make_active;
 using test::random_cartpole;
 
 constexpr std::int64_t kPeriod = 1'000'000;
 
-std::vector<ActionSample> drain(ControllerCore& core) {
-  std::vector<ActionSample> out;
-  ActionSample a;
-  while (core.pop_action(a)) out.push_back(a);
-  return out;
-}
 
 TEST(ControllerCore, StartsSilentThenOneActionPerNewObservation) {
   ControllerCore core(cartpole_options());

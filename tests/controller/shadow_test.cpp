@@ -17,6 +17,7 @@ namespace {
 
 using test::cartpole_obs;
 using test::cartpole_options;
+using test::drain;
 using test::make_active;
 using test::random_cartpole;
 
@@ -27,12 +28,6 @@ std::int64_t fake_clock() noexcept {
   return t += 250;  // every shadow evaluation "takes" 250 ns
 }
 
-std::vector<ActionSample> drain(ControllerCore& core) {
-  std::vector<ActionSample> out;
-  ActionSample a;
-  while (core.pop_action(a)) out.push_back(a);
-  return out;
-}
 std::vector<ShadowRecord> drain_shadow(ControllerCore& core) {
   std::vector<ShadowRecord> out;
   ShadowRecord r;

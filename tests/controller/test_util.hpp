@@ -47,6 +47,14 @@ inline CoreOptions cartpole_options(std::int64_t period_ns = 1'000'000) {
   return o;
 }
 
+// Every action the core has pushed since the last drain.
+inline std::vector<ActionSample> drain(ControllerCore& core) {
+  std::vector<ActionSample> out;
+  ActionSample a;
+  while (core.pop_action(a)) out.push_back(a);
+  return out;
+}
+
 // What `compiled` computes for the cart-pole observation `seq`.
 inline std::vector<double> expected_cartpole_action(const policy::CompiledPolicy& compiled, std::uint64_t seq) {
   const ObservationSample s = cartpole_obs(seq);
