@@ -182,6 +182,30 @@ TEST_F(MpiCli, FgprlWritesTheSameFrontAndMembersOnOneTwoAndThreeRanks) {
   expect_rank_figures(s);
 }
 
+// `fuzzyrl paper` runs its searches in its own process, so under mpirun they spread
+// over the ranks like the commands they stand for.
+TEST_F(MpiCli, PaperWritesTheSameSearchesAndReportOnOneTwoAndThreeRanks) {
+  const auto s = on_1_2_3_ranks(
+      "paper --plant cartpole --data cp.csv --epochs 5 --runs 1 --budget 100 --structures 2 --particles 10 "
+      "--population 10 --tune-evaluations 20 --n-states 10 --threads 1 --out run/paper");
+  ASSERT_EQ(s.size(), 3U);
+  expect_same_file("paper/fpsrl/rules2/run1.json");
+  expect_same_file("paper/fgprl/run1.front.json");
+  // The figures (the reports' timings differ).
+  for (int n = 1; n <= 2; ++n) {
+    EXPECT_EQ(s[0]["searches_done"], s[n]["searches_done"]);
+    EXPECT_EQ(s[0]["fpsrl"][0]["model_penalty"], s[n]["fpsrl"][0]["model_penalty"]);
+    EXPECT_EQ(s[0]["fpsrl"][0]["real_penalty"], s[n]["fpsrl"][0]["real_penalty"]);
+    EXPECT_EQ(s[0]["fgprl"]["median_front"], s[n]["fgprl"]["median_front"]);
+    EXPECT_EQ(s[0]["fgprl"]["best_at_or_below"], s[n]["fgprl"]["best_at_or_below"]);
+  }
+  for (int n = 1; n <= 3; ++n) {
+    const auto summary =
+        nlohmann::json::parse(slurp(dir() / ("run" + std::to_string(n)) / "paper/fpsrl/rules2/run1.summary.json"));
+    EXPECT_EQ(summary["ranks"], n);
+  }
+}
+
 TEST_F(MpiCli, TheTrainersOfflineSearchPublishesTheSameVersionsOnOneTwoAndThreeRanks) {
   const auto s = on_1_2_3_ranks(
       "trainer run --plant cartpole --offline --data cp.csv --rounds 2 --iterations 3 --particles 10 --states 10 "

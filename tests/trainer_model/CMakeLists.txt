@@ -4,9 +4,9 @@ if(TARGET fuzzyrl::trainer)
   fuzzyrl_warnings(trainer_model_tests)
   target_link_libraries(trainer_model_tests PRIVATE fuzzyrl::trainer GTest::gtest_main)
   gtest_discover_tests(trainer_model_tests TEST_PREFIX "trainer_model." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
-  # `fuzzyrl model train|eval`, `fuzzyrl evaluate` and `fuzzyrl compare` as real processes.
+  # `fuzzyrl model train|eval`, `evaluate`, `compare` and `paper` as real processes.
   if(TARGET fuzzyrl)
-    add_executable(trainer_model_cli_tests ib_model_cli_test.cpp compare_cli_test.cpp)
+    add_executable(trainer_model_cli_tests ib_model_cli_test.cpp compare_cli_test.cpp paper_cli_test.cpp)
     fuzzyrl_warnings(trainer_model_cli_tests)
     add_dependencies(trainer_model_cli_tests fuzzyrl)
     target_compile_definitions(trainer_model_cli_tests PRIVATE FUZZYRL_CLI="$<TARGET_FILE:fuzzyrl>")

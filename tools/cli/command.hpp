@@ -13,6 +13,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -36,6 +37,14 @@ struct Registrar {
 
 // The `bench` group the benchmark commands share (created by the first to ask).
 CLI::App* bench_group(CLI::App& app);
+
+// Runs one subcommand in this process as the command line would (`args` without the
+// program name, e.g. {"fpsrl", "--plant", "cartpole", ...}): a fresh app with every
+// registered command, the same option checks. For commands that drive others
+// (`fuzzyrl paper`) and stay inside one MPI job. Throws UserError for a parse error or
+// bad input (the message names the command), the command's other exceptions as they
+// are; returns the exit code the command set (and resets it to 0).
+int run_command(const std::vector<std::string>& args);
 
 // The process exit code a command wants (0 by default).
 void set_exit_code(int code);

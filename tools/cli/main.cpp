@@ -71,7 +71,50 @@ void guard_options(CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) guard_options(*sub);
 }
 
+// The whole command line: every registered subcommand, the shared option checks.
+void build_app(CLI::App& app) {
+  app.name("fuzzyrl");
+  app.description(
+      "fuzzyrl: learn interpretable fuzzy controllers from recorded plant data (FPSRL, FGPRL)\n"
+      "and run them in a real-time controller over Fast DDS.");
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  app.footer(
+      "Environment: FUZZYRL_DOMAIN (DDS domain id; default 90), FUZZYRL_DDS_PROFILE (Fast DDS profile file;\n"
+      "default config/dds/localhost_only.xml), FUZZYRL_DDS_SECURITY (on by default; off turns DDS Security\n"
+      "off), FUZZYRL_SECURITY_DIR (the CA and identities; default ~/.local/state/fuzzyrl/dds-security, made by\n"
+      "tools/dds-security), FUZZYRL_RANK_TIMEOUT (under MPI: seconds rank 0 waits for a\n"
+      "rank's answer before it ends the job; default 120), FUZZYRL_RUNS (the runs root, where demo, trainer\n"
+      "run, hil run and bench soak make their run folders by default and `runs list` looks; default runs/).\n"
+      "Under mpirun or srun, fpsrl, fgprl, paper and trainer run spread their evaluations over the ranks (README,\n"
+      "\"On a cluster\").\n"
+      "Exit codes (every subcommand): 0 ok; 1 a check failed (an invalid policy, a replay mismatch, a rejected\n"
+      "or failed deployment, a target not met); 2 a usage or input error (an option, a file, a value); 3 the\n"
+      "work failed (DDS, a child process, the file system). With --json an error is also one JSON object on\n"
+      "stdout: {\"error\", \"exit_code\", \"command\"}.");
+  // Registration order depends on static initialisation; sort for a stable --help.
+  auto& commands = registry();
+  std::sort(commands.begin(), commands.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [name, setup] : commands) setup(app);
+  guard_options(app);
+}
+
 }  // namespace
+
+int run_command(const std::vector<std::string>& args) {
+  CLI::App app;
+  build_app(app);
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 parses a vector from the back
+  const std::string command = args.empty() ? "fuzzyrl" : "fuzzyrl " + args.front();
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    throw UserError(command + ": " + e.what());
+  }
+  const int code = exit_code();
+  set_exit_code(0);
+  return code;
+}
 
 }  // namespace fuzzyrl::cli
 
@@ -127,30 +170,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fuzzyrl: error: %s\n", e.what());
     return 3;
   }
-  CLI::App app{
-      "fuzzyrl: learn interpretable fuzzy controllers from recorded plant data (FPSRL, FGPRL)\n"
-      "and run them in a real-time controller over Fast DDS.",
-      "fuzzyrl"};
-  app.require_subcommand(1);
-  app.fallthrough(false);
-  app.footer(
-      "Environment: FUZZYRL_DOMAIN (DDS domain id; default 90), FUZZYRL_DDS_PROFILE (Fast DDS profile file;\n"
-      "default config/dds/localhost_only.xml), FUZZYRL_DDS_SECURITY (on by default; off turns DDS Security\n"
-      "off), FUZZYRL_SECURITY_DIR (the CA and identities; default ~/.local/state/fuzzyrl/dds-security, made by\n"
-      "tools/dds-security), FUZZYRL_RANK_TIMEOUT (under MPI: seconds rank 0 waits for a\n"
-      "rank's answer before it ends the job; default 120), FUZZYRL_RUNS (the runs root, where demo, trainer\n"
-      "run, hil run and bench soak make their run folders by default and `runs list` looks; default runs/).\n"
-      "Under mpirun or srun, fpsrl, fgprl and trainer run spread their evaluations over the ranks (README,\n"
-      "\"On a cluster\").\n"
-      "Exit codes (every subcommand): 0 ok; 1 a check failed (an invalid policy, a replay mismatch, a rejected\n"
-      "or failed deployment, a target not met); 2 a usage or input error (an option, a file, a value); 3 the\n"
-      "work failed (DDS, a child process, the file system). With --json an error is also one JSON object on\n"
-      "stdout: {\"error\", \"exit_code\", \"command\"}.");
-  // Registration order depends on static initialisation; sort for a stable --help.
-  auto& commands = registry();
-  std::sort(commands.begin(), commands.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (auto& [name, setup] : commands) setup(app);
-  guard_options(app);
+  CLI::App app;
+  build_app(app);
 
   const bool json = wants_json(argc, argv);
   try {
