@@ -90,14 +90,14 @@ class PlantNode {
     dds_ = std::make_unique<dds::DdsNode>(cfg_.domain, "fuzzyrl-plant-" + cfg_.plant.name, dds::Role::kPlant);
     const bool lockstep = cfg_.mode == Mode::kLockstep;
     obs_writer_ = &dds_->make_writer<msg::Observation>(dds::observation_topic(cfg_.plant.name),
-                                                       dds::EndpointQos{lockstep, false, lockstep ? 16 : 1});
+                                                       lockstep ? dds::qos::kObservationWriterLockstep : dds::qos::kObservationWriterRealtime);
     // Best effort here is compatible with a reliable or best-effort controller writer.
-    action_reader_ = &dds_->make_reader<msg::Action>(dds::action_topic(cfg_.plant.name), dds::EndpointQos{false, false, 32},
+    action_reader_ = &dds_->make_reader<msg::Action>(dds::action_topic(cfg_.plant.name), dds::qos::kActionReader,
                                                      [this](const msg::Action& a) { on_action(a); });
-    dds_->make_reader<msg::PlantCommand>(dds::plant_command_topic(cfg_.plant.name), dds::EndpointQos{true, false, 8},
+    dds_->make_reader<msg::PlantCommand>(dds::plant_command_topic(cfg_.plant.name), dds::qos::kPlantCommandReader,
                                          [this](const msg::PlantCommand& c) { on_command(c); });
     if (cfg_.require_policy_version > 0) {
-      dds_->make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, dds::EndpointQos{false, false, 4},
+      dds_->make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, dds::qos::kStatusReaderBestEffort,
                                                [this](const msg::ControllerStatus& s) { on_status(s); });
     }
   }

@@ -139,10 +139,10 @@ class Runner {
   void execute() {
     write_controller_config();
     dds_ = std::make_unique<dds::DdsNode>(o_.domain, "fuzzyrl-hil-runner", dds::Role::kHarness);
-    policy_writer_ = &dds_->make_writer<msg::Policy>(dds::kPolicyTopic, dds::EndpointQos{true, true, 1});
+    policy_writer_ = &dds_->make_writer<msg::Policy>(dds::kPolicyTopic, dds::qos::kPolicyWriter);
     // Its own writer: the active one keeps offering the active policy to a restarted controller.
-    if (s_.shadow.enabled) shadow_writer_ = &dds_->make_writer<msg::Policy>(dds::kPolicyTopic, dds::EndpointQos{true, true, 1});
-    dds_->make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, dds::EndpointQos{true, false, 16},
+    if (s_.shadow.enabled) shadow_writer_ = &dds_->make_writer<msg::Policy>(dds::kPolicyTopic, dds::qos::kPolicyWriter);
+    dds_->make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, dds::qos::kStatusReader,
                                              [this](const msg::ControllerStatus& st) {
                                                std::lock_guard lock(status_.mutex);
                                                status_.samples.emplace_back(monotonic_ns(), st);
@@ -154,8 +154,8 @@ class Runner {
       if (!s_.start_from.empty()) command_states_.push_back(start_from_state(*plant));
     }
     command_writer_ =
-        &dds_->make_writer<msg::PlantCommand>(dds::plant_command_topic(s_.plant.name), dds::EndpointQos{true, false, 8});
-    monitor_ = &dds_->make_reader<msg::Observation>(dds::observation_topic(s_.plant.name), dds::EndpointQos{false, false, 64},
+        &dds_->make_writer<msg::PlantCommand>(dds::plant_command_topic(s_.plant.name), dds::qos::kPlantCommandWriter);
+    monitor_ = &dds_->make_reader<msg::Observation>(dds::observation_topic(s_.plant.name), dds::qos::kObservationRecorder,
                                                     [this](const msg::Observation& o) { on_monitored(o); });
     // Transient local: the controller gets it whenever it (re)joins.
     policy_writer_->write(dds::to_msg(policy_));
@@ -531,7 +531,7 @@ class Runner {
     const std::int64_t sent_ns = monotonic_ns();
     {
       dds::DdsNode temp(o_.domain, "fuzzyrl-hil-bad-policy", dds::Role::kHarness);
-      auto& w = temp.make_writer<msg::Policy>(dds::kPolicyTopic, dds::EndpointQos{true, true, 1});
+      auto& w = temp.make_writer<msg::Policy>(dds::kPolicyTopic, dds::qos::kPolicyWriter);
       dds::wait_for([&] { return w.matched() > 0; }, std::chrono::duration<double>(s_.discovery_timeout_s));
       w.write(dds::to_msg(bad));
       event("publish", "invalid_policy", s_.invalid_policy.kind + ", version " + std::to_string(bad.version));

@@ -3,7 +3,9 @@
 // scenario runner, trainer, demo, CLI tools): the one place they set up DDS from.
 //
 // One DdsNode per process: the participant comes from fuzzyrl::make_participant()
-// (localhost-only profile), with one publisher and one subscriber. Readers deliver
+// (localhost-only profile), with one publisher and one subscriber. Each endpoint takes
+// its QoS from a named profile of config/dds/qos_profiles.xml (dds::qos::k*, dds_qos.hpp).
+// Readers deliver
 // every sample to a callback on Fast DDS's listener thread; writers and readers count
 // their matches so callers can wait for discovery with a bound.
 //
@@ -32,17 +34,11 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "idl/dds_participant.hpp"
+#include "idl/dds_qos.hpp"
 #include "idl/fuzzyrlPubSubTypes.h"
 #include "idl/tolerant_type.hpp"
 
 namespace fuzzyrl::dds {
-
-// The QoS knobs the harness uses (DESIGN.md "DDS contract").
-struct EndpointQos {
-  bool reliable = false;
-  bool transient_local = false;
-  int depth = 1;  // keep last `depth`
-};
 
 // The PubSubType that goes with a message type; Tolerant, so that a malformed sample
 // from outside is dropped instead of throwing out of the reader (idl/tolerant_type.hpp).
@@ -108,12 +104,10 @@ class DdsNode {
   ~DdsNode() { participant_.reset(); }
 
   template <typename T>
-  Writer<T>& make_writer(const std::string& topic_name, const EndpointQos& q) {
+  Writer<T>& make_writer(const std::string& topic_name, const std::string& qos_profile) {
     auto* topic = topic_for<T>(topic_name);
     auto w = std::make_unique<Writer<T>>();
-    auto qos = eprosima::fastdds::dds::DATAWRITER_QOS_DEFAULT;
-    apply(qos, q);
-    w->writer_ = publisher_->create_datawriter(topic, qos, w.get());
+    w->writer_ = publisher_->create_datawriter(topic, writer_qos(*publisher_, qos_profile), w.get());
     if (w->writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on '" + topic_name + "'" + refusal_hint());
     auto& ref = *w;
     listeners_.push_back(std::move(w));
@@ -121,12 +115,11 @@ class DdsNode {
   }
 
   template <typename T>
-  Reader<T>& make_reader(const std::string& topic_name, const EndpointQos& q, std::function<void(const T&)> cb) {
+  Reader<T>& make_reader(const std::string& topic_name, const std::string& qos_profile,
+                         std::function<void(const T&)> cb) {
     auto* topic = topic_for<T>(topic_name);
     auto r = std::make_unique<Reader<T>>(std::move(cb));
-    auto qos = eprosima::fastdds::dds::DATAREADER_QOS_DEFAULT;
-    apply(qos, q);
-    if (subscriber_->create_datareader(topic, qos, r.get()) == nullptr) {
+    if (subscriber_->create_datareader(topic, reader_qos(*subscriber_, qos_profile), r.get()) == nullptr) {
       throw std::runtime_error("cannot create DDS reader on '" + topic_name + "'" + refusal_hint());
     }
     auto& ref = *r;
@@ -140,14 +133,6 @@ class DdsNode {
     return dds::security_from_env() ? std::string(" (DDS Security is on: do the permissions of role '") +
                                           dds::role_name(role_) + "' allow it? tools/dds-security)"
                                     : std::string();
-  }
-  template <typename Q>
-  static void apply(Q& qos, const EndpointQos& q) {
-    using namespace eprosima::fastdds::dds;
-    qos.reliability().kind = q.reliable ? RELIABLE_RELIABILITY_QOS : BEST_EFFORT_RELIABILITY_QOS;
-    qos.durability().kind = q.transient_local ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
-    qos.history().kind = KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = q.depth;
   }
   template <typename T>
   eprosima::fastdds::dds::Topic* topic_for(const std::string& name) {

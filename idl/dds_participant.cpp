@@ -1,5 +1,7 @@
 #include "idl/dds_participant.hpp"
 
+#include "idl/dds_qos.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
@@ -68,9 +70,7 @@ std::string security_dir() {
   return std::string(home != nullptr && *home != '\0' ? home : "/tmp") + "/.local/state/fuzzyrl/dds-security";
 }
 
-namespace {
-
-// Loads each profile file once per process (Fast DDS keeps the profiles by name).
+// Fast DDS keeps the profiles by name, so each file is loaded once.
 void load_profile_file(const std::string& path, const std::string& hint) {
   static std::mutex mutex;
   static std::set<std::string> loaded;
@@ -81,6 +81,9 @@ void load_profile_file(const std::string& path, const std::string& hint) {
   }
   loaded.insert(path);
 }
+
+namespace {
+
 
 // The host's security profiles. Once per process, `tools/dds-security init` makes what
 // is missing or outdated (it returns at once when all is there); without the script (a
@@ -111,6 +114,7 @@ ParticipantPtr make_participant(int domain_id, const std::string& name, Role rol
     throw std::runtime_error("DDS domain id must be in 0..232, got " + std::to_string(domain_id));
   }
   load_profile_file(profile_path(), "set FUZZYRL_DDS_PROFILE to a valid file");
+  load_qos_profiles();
   auto* factory = DomainParticipantFactory::get_instance();
   DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile("localhost_only", qos) != ReturnCode_t::RETCODE_OK) {

@@ -31,6 +31,10 @@ using ParticipantPtr = std::unique_ptr<eprosima::fastdds::dds::DomainParticipant
 // The profile file in use: $FUZZYRL_DDS_PROFILE or the repository's default.
 std::string profile_path();
 
+// Loads a Fast DDS XML profile file, once per process and path; throws
+// std::runtime_error naming the file and `hint` (what to do about it).
+void load_profile_file(const std::string& path, const std::string& hint);
+
 // Which transports a participant uses; both are restricted to this host.
 enum class Transport { kDefault, kShmOnly, kUdpOnly };
 

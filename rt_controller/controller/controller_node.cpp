@@ -16,11 +16,11 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "idl/dds_qos.hpp"
 #include "idl/fuzzyrl.h"
 #include "idl/fuzzyrlPubSubTypes.h"
 #include "idl/tolerant_type.hpp"
 #include "idl/topics.hpp"
-#include "rt_controller/controller/dds_qos.hpp"
 #include "idl/policy_msg.hpp"
 
 namespace fuzzyrl::controller {
@@ -113,10 +113,16 @@ struct ControllerNode::Dds {
     auto* status_topic = make_topic(p, dds::kControllerStatusTopic, status_type);
     auto* pub = require(p->create_publisher(fdds::PUBLISHER_QOS_DEFAULT), "publisher");
     auto* sub = require(p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
-    action_writer = require(pub->create_datawriter(action_topic, action_writer_qos(c.action_reliable)), "action writer");
-    status_writer = require(pub->create_datawriter(status_topic, status_writer_qos()), "status writer");
-    require(sub->create_datareader(obs_topic, observation_reader_qos(), &observation_listener), "observation reader");
-    require(sub->create_datareader(policy_topic, policy_reader_qos(), &policy_listener), "policy reader");
+    // QoS by profile (config/dds/qos_profiles.xml), the same the other processes pick.
+    const auto action_qos = dds::writer_qos(*pub, c.action_reliable ? dds::qos::kActionWriterReliable
+                                                                     : dds::qos::kActionWriterBestEffort);
+    action_writer = require(pub->create_datawriter(action_topic, action_qos), "action writer");
+    status_writer = require(pub->create_datawriter(status_topic, dds::writer_qos(*pub, dds::qos::kStatusWriter)),
+                            "status writer");
+    require(sub->create_datareader(obs_topic, dds::reader_qos(*sub, dds::qos::kObservationReader), &observation_listener),
+            "observation reader");
+    require(sub->create_datareader(policy_topic, dds::reader_qos(*sub, dds::qos::kPolicyReader), &policy_listener),
+            "policy reader");
   }
 };
 

@@ -33,11 +33,11 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "idl/dds_qos.hpp"
 #include "idl/dds_participant.hpp"
 #include "idl/fuzzyrl.h"
 #include "idl/fuzzyrlPubSubTypes.h"
 #include "idl/topics.hpp"
-#include "rt_controller/controller/dds_qos.hpp"
 #include "idl/policy_msg.hpp"
 #include "tests/controller/test_util.hpp"
 
@@ -135,15 +135,14 @@ struct TestPeer {
     auto* status_topic = p->create_topic(dds::kControllerStatusTopic, status_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     auto* pub = p->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     auto* sub = p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    fdds::DataWriterQos oq = fdds::DATAWRITER_QOS_DEFAULT;
-    oq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;  // lockstep-style plant writer
-    obs_writer = pub->create_datawriter(obs_topic, oq);
-    policy_writer = pub->create_datawriter(policy_topic, policy_writer_qos());
+    obs_writer = pub->create_datawriter(obs_topic, dds::writer_qos(*pub, dds::qos::kObservationWriterLockstep));
+    policy_writer = pub->create_datawriter(policy_topic, dds::writer_qos(*pub, dds::qos::kPolicyWriter));
+    // The test's probe, not a product endpoint: every action, reliably.
     fdds::DataReaderQos aq = fdds::DATAREADER_QOS_DEFAULT;
     aq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
     aq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
     action_reader = sub->create_datareader(action_topic, aq);
-    status_reader = sub->create_datareader(status_topic, status_reader_qos());
+    status_reader = sub->create_datareader(status_topic, dds::reader_qos(*sub, dds::qos::kStatusReader));
   }
 
   bool matched() const {
@@ -436,7 +435,8 @@ struct PolicyWriter {
     policy_type.register_type(participant.get());
     auto* topic = participant->create_topic(dds::kPolicyTopic, policy_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     // nullptr when the local permissions refuse the writer.
-    writer = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(topic, policy_writer_qos());
+    auto* pub = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    writer = pub->create_datawriter(topic, dds::writer_qos(*pub, dds::qos::kPolicyWriter));
   }
   void publish(const policy::Policy& p) {
     auto m = dds::to_msg(p);
@@ -557,8 +557,8 @@ TEST(ControllerProcess, MalformedPolicySamplesAreRejectedAndTheControllerKeepsRu
   ASSERT_EQ(raw_type.register_type(raw_participant.get()), ReturnCode_t::RETCODE_OK);
   auto* topic = raw_participant->create_topic(dds::kPolicyTopic, raw_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   ASSERT_NE(topic, nullptr);
-  auto* raw_writer =
-      raw_participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(topic, policy_writer_qos());
+  auto* raw_pub = raw_participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  auto* raw_writer = raw_pub->create_datawriter(topic, dds::writer_qos(*raw_pub, dds::qos::kPolicyWriter));
   ASSERT_NE(raw_writer, nullptr);
   ASSERT_TRUE(wait_until(
       [&] {

@@ -43,12 +43,12 @@
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <nlohmann/json.hpp>
 
+#include "idl/dds_qos.hpp"
 #include "idl/dds_participant.hpp"
 #include "idl/fuzzyrl.h"
 #include "idl/fuzzyrlPubSubTypes.h"
 #include "idl/topics.hpp"
 #include "rt_controller/controller/controller_node.hpp"
-#include "rt_controller/controller/dds_qos.hpp"
 #include "idl/policy_msg.hpp"
 #include "rt_controller/controller/rt_thread.hpp"
 #include "rt_controller/policy/random_policy.hpp"
@@ -161,22 +161,6 @@ class Listener : public fdds::DataReaderListener {
   std::function<void(fdds::DataReader*)> fn_;
 };
 
-fdds::DataWriterQos best_effort_writer() {
-  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
-  q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
-  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
-  return q;
-}
-
-fdds::DataReaderQos best_effort_reader() {
-  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
-  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 8;
-  return q;
-}
-
 bool wait_matched(const std::function<bool()>& ok, double seconds) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < until) {
@@ -259,10 +243,10 @@ json controller_run(const Options& o, bool rt, const std::string& transport, boo
   auto* sub = peer->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   auto* obs_writer = pub->create_datawriter(
       peer->create_topic(dds::observation_topic("cartpole"), obs_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
-      best_effort_writer());
+      dds::writer_qos(*pub, dds::qos::kObservationWriterRealtime));
   auto* policy_writer = pub->create_datawriter(
       peer->create_topic(dds::kPolicyTopic, policy_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
-      ctl::policy_writer_qos());
+      dds::writer_qos(*pub, dds::qos::kPolicyWriter));
   Listener action_listener([&](fdds::DataReader* r) {
     msg::Action a;
     fdds::SampleInfo info;
@@ -276,7 +260,7 @@ json controller_run(const Options& o, bool rt, const std::string& transport, boo
   });
   auto* action_reader = sub->create_datareader(
       peer->create_topic(dds::action_topic("cartpole"), action_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
-      best_effort_reader(), &action_listener);
+      dds::reader_qos(*sub, dds::qos::kActionReader), &action_listener);
 
   node->start();
   if (!wait_matched([&] { return writer_matches(obs_writer) > 0 && reader_matches(action_reader) > 0 &&
@@ -452,8 +436,13 @@ json ping_pong(const Options& o, const std::string& transport, bool secure, int 
   auto* pong_topic_a = a->create_topic("fuzzyrl/bench/pong", aa.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   auto* ping_topic_b = b->create_topic("fuzzyrl/bench/ping", ob.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   auto* pong_topic_b = b->create_topic("fuzzyrl/bench/pong", ab.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-  auto* ping_writer = a->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(ping_topic_a, best_effort_writer());
-  auto* pong_writer = b->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(pong_topic_b, best_effort_writer());
+  // The plant's real-time observation writer and action reader QoS on both legs.
+  auto* pub_a = a->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  auto* pub_b = b->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  auto* sub_a = a->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  auto* sub_b = b->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  auto* ping_writer = pub_a->create_datawriter(ping_topic_a, dds::writer_qos(*pub_a, dds::qos::kObservationWriterRealtime));
+  auto* pong_writer = pub_b->create_datawriter(pong_topic_b, dds::writer_qos(*pub_b, dds::qos::kObservationWriterRealtime));
   Listener ponger([&](fdds::DataReader* r) {
     msg::Observation m;
     fdds::SampleInfo info;
@@ -474,8 +463,8 @@ json ping_pong(const Options& o, const std::string& transport, bool secure, int 
       if (info.valid_data && m.obs_seq() <= n && rtt[m.obs_seq()] == 0) rtt[m.obs_seq()] = now - m.obs_stamp_ns();
     }
   });
-  auto* ping_reader = b->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(ping_topic_b, best_effort_reader(), &ponger);
-  auto* pong_reader = a->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(pong_topic_a, best_effort_reader(), &pinger);
+  auto* ping_reader = sub_b->create_datareader(ping_topic_b, dds::reader_qos(*sub_b, dds::qos::kActionReader), &ponger);
+  auto* pong_reader = sub_a->create_datareader(pong_topic_a, dds::reader_qos(*sub_a, dds::qos::kActionReader), &pinger);
   if (!wait_matched([&] { return writer_matches(ping_writer) > 0 && writer_matches(pong_writer) > 0 &&
                                  reader_matches(ping_reader) > 0 && reader_matches(pong_reader) > 0; }, 15.0)) {
     throw std::runtime_error("bench controller: ping-pong discovery timed out (15 s)");

@@ -163,8 +163,8 @@ void run(const Options& o) {
   msg::ControllerStatus last_status;
   bool have_status = false;
   dds::DdsNode node(domain, "fuzzyrl-bench-soak", dds::Role::kBench);
-  auto& policy_writer = node.make_writer<msg::Policy>(dds::kPolicyTopic, dds::EndpointQos{true, true, 1});
-  node.make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, dds::EndpointQos{true, false, 16},
+  auto& policy_writer = node.make_writer<msg::Policy>(dds::kPolicyTopic, dds::qos::kPolicyWriter);
+  node.make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, dds::qos::kStatusReader,
                                           [&](const msg::ControllerStatus& s) {
                                             std::lock_guard lock(mutex);
                                             last_status = s;
@@ -174,7 +174,7 @@ void run(const Options& o) {
                                               rejected.emplace(s.last_rejected_version(), s.last_rejection_reason());
                                             }
                                           });
-  node.make_reader<msg::Action>(dds::action_topic("cartpole"), dds::EndpointQos{false, false, 32},
+  node.make_reader<msg::Action>(dds::action_topic("cartpole"), dds::qos::kActionReader,
                                 [&](const msg::Action& a) {
                                   if (a.hold() || a.policy_version() == 0) return;
                                   std::lock_guard lock(mutex);

@@ -481,7 +481,7 @@ void run_demo(const DemoOptions& o) {
   // The demo listens to the controller's status for its timing figures.
   auto watch = std::make_shared<StatusWatch>();
   dds::DdsNode dds_node(domain, "fuzzyrl-demo", dds::Role::kTrainer);
-  dds_node.make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, dds::EndpointQos{true, false, 4},
+  dds_node.make_reader<msg::ControllerStatus>(dds::kControllerStatusTopic, dds::qos::kStatusReader,
                                               [watch, plant = o.plant](const msg::ControllerStatus& s) {
                                                 if (s.plant() != plant) return;
                                                 std::lock_guard lock(watch->mutex);

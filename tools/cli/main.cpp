@@ -81,7 +81,8 @@ void build_app(CLI::App& app) {
   app.fallthrough(false);
   app.footer(
       "Environment: FUZZYRL_DOMAIN (DDS domain id; default 90), FUZZYRL_DDS_PROFILE (Fast DDS profile file;\n"
-      "default config/dds/localhost_only.xml), FUZZYRL_DDS_SECURITY (on by default; off turns DDS Security\n"
+      "default config/dds/localhost_only.xml), FUZZYRL_DDS_QOS (the endpoints' QoS profiles; default\n"
+      "config/dds/qos_profiles.xml), FUZZYRL_DDS_SECURITY (on by default; off turns DDS Security\n"
       "off), FUZZYRL_SECURITY_DIR (the CA and identities; default ~/.local/state/fuzzyrl/dds-security, made by\n"
       "tools/dds-security), FUZZYRL_RANK_TIMEOUT (under MPI: seconds rank 0 waits for a\n"
       "rank's answer before it ends the job; default 120), FUZZYRL_RUNS (the runs root, where demo, trainer\n"

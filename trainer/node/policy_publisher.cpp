@@ -21,10 +21,10 @@ std::string seconds_text(double s) {
 
 PolicyPublisher::PolicyPublisher(dds::DdsNode& node, const std::string& plant, std::function<bool()> stopped)
     : stopped_(std::move(stopped)) {
-  writer_ = &node.make_writer<msg::Policy>(dds::kPolicyTopic, dds::EndpointQos{true, true, 1});
-  shadow_writer_ = &node.make_writer<msg::Policy>(dds::kPolicyTopic, dds::EndpointQos{true, true, 1});
+  writer_ = &node.make_writer<msg::Policy>(dds::kPolicyTopic, dds::qos::kPolicyWriter);
+  shadow_writer_ = &node.make_writer<msg::Policy>(dds::kPolicyTopic, dds::qos::kPolicyWriter);
   status_reader_ = &node.make_reader<msg::ControllerStatus>(
-      dds::kControllerStatusTopic, dds::EndpointQos{true, false, 8},
+      dds::kControllerStatusTopic, dds::qos::kStatusReader,
       [latest = latest_, plant](const msg::ControllerStatus& s) {
         if (s.plant() != plant) return;
         std::lock_guard lock(latest->mutex);

@@ -117,11 +117,11 @@ class Link {
   // they are also kept for the data set.
   Link(int domain, const std::string& plant)
       : node_(domain, "fuzzyrl-trainer", dds::Role::kTrainer), deploy_(node_, plant, [] { return g_stop.load(); }) {
-    node_.make_reader<msg::Policy>(dds::kPolicyTopic, dds::EndpointQos{true, true, 1}, [this](const msg::Policy& p) {
+    node_.make_reader<msg::Policy>(dds::kPolicyTopic, dds::qos::kPolicyReader, [this](const msg::Policy& p) {
       std::lock_guard lock(mutex_);
       if (!published_any_) latest_policy_ = p;
     });
-    node_.make_reader<msg::Observation>(dds::observation_topic(plant), dds::EndpointQos{false, false, 64},
+    node_.make_reader<msg::Observation>(dds::observation_topic(plant), dds::qos::kObservationRecorder,
                                         [this](const msg::Observation& o) {
                                           std::lock_guard lock(mutex_);
                                           live_.on_observation(o.seq(), o.episode(), o.reward());
@@ -131,7 +131,7 @@ class Link {
                                                                                o.values().begin() + std::min<std::size_t>(o.n_values(), o.values().size())),
                                                            o.reward()};
                                         });
-    node_.make_reader<msg::Action>(dds::action_topic(plant), dds::EndpointQos{false, false, 64},
+    node_.make_reader<msg::Action>(dds::action_topic(plant), dds::qos::kActionRecorder,
                                    [this](const msg::Action& a) {
                                      std::lock_guard lock(mutex_);
                                      live_.on_action(a.obs_seq(), a.policy_version());
