@@ -535,7 +535,7 @@ PlantNodeSummary run_plant_node(const PlantNodeConfig& config) {
 }
 
 nlohmann::json PlantNodeSummary::to_json() const {
-  auto pct = [](const controller::Histogram& h) {
+  auto pct = [](const policy::Histogram& h) {
     auto us = [&](std::uint64_t ns) {
       return h.count() == 0 ? nlohmann::json(nullptr) : nlohmann::json(static_cast<double>(ns) / 1e3);
     };

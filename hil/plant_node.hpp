@@ -31,7 +31,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hil/episodes.hpp"
-#include "rt_controller/controller/histogram.hpp"
+#include "rt_controller/policy/histogram.hpp"
 #include "hil/fault_injector.hpp"
 
 namespace fuzzyrl::hil {
@@ -93,8 +93,8 @@ struct PlantNodeSummary {
   FaultCounters faults;
   // Fixed-size histograms (percentiles within ~6 %), not a sample per step: a node that
   // runs for hours stores nothing per step (a soak saw 16 bytes a step accumulate).
-  controller::Histogram e2e_ns;   // observation stamp to action arrival
-  controller::Histogram late_ns;  // real time: step wake-up lateness
+  policy::Histogram e2e_ns;   // observation stamp to action arrival
+  policy::Histogram late_ns;  // real time: step wake-up lateness
   // CLOCK_MONOTONIC ns: node start, participant ready, controller matched, first action.
   std::int64_t start_ns = 0, participant_ns = 0, matched_ns = 0, first_action_ns = 0;
   nlohmann::json to_json() const;

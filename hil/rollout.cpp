@@ -8,7 +8,7 @@
 #include <stdexcept>
 
 #include "hil/recorder.hpp"
-#include "rt_controller/controller/observation_window.hpp"
+#include "rt_controller/policy/observation_window.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
 
 namespace fuzzyrl::hil {
@@ -21,7 +21,7 @@ std::vector<StepRecord> reference_rollout(const RolloutSpec& spec, const policy:
   const std::size_t n_obs = plant->observation_names().size();
   const std::size_t depth = spec.history > 0 ? static_cast<std::size_t>(spec.history)
                                              : static_cast<std::size_t>(pspec->history);
-  controller::ObservationWindow window(n_obs, depth, pspec->inputs.size());
+  policy::ObservationWindow window(n_obs, depth, pspec->inputs.size());
   auto state = plant->make_state();
   std::vector<double> obs(n_obs), action(compiled.action_count());
   std::vector<StepRecord> out;

@@ -2,7 +2,7 @@
 // The direct in-process rollout a lockstep run over DDS must reproduce bit for bit:
 // the same plant library, the same episode starts (hil/episodes.hpp), the same
 // policy evaluated on the same observation window the controller keeps
-// (controller::ObservationWindow, reset at each episode start), one action per
+// (policy::ObservationWindow, reset at each episode start), one action per
 // observation.
 //
 // Thread contract: plain functions; allocate; any thread.

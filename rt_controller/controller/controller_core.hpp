@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "rt_controller/controller/latest_value.hpp"
-#include "rt_controller/controller/observation_window.hpp"
+#include "rt_controller/policy/observation_window.hpp"
 #include "rt_controller/controller/policy_slot.hpp"
 #include "rt_controller/controller/samples.hpp"
 #include "rt_controller/controller/spsc_ring.hpp"
@@ -148,7 +148,7 @@ class ControllerCore {
   CoreCounters counters_;
 
   // RT-thread state.
-  ObservationWindow window_;
+  policy::ObservationWindow window_;
   bool seen_sample_ = false;
   bool have_valid_ = false;
   std::uint64_t last_seq_ = 0;

@@ -28,7 +28,7 @@
 #include "idl/dds_participant.hpp"
 #include "rt_controller/controller/config.hpp"
 #include "rt_controller/controller/controller_core.hpp"
-#include "rt_controller/controller/histogram.hpp"
+#include "rt_controller/policy/histogram.hpp"
 #include "rt_controller/controller/policy_intake.hpp"
 #include "rt_controller/controller/rt_thread.hpp"
 #include "rt_controller/policy/policy.hpp"
@@ -114,7 +114,7 @@ class ControllerNode {
   std::uint64_t last_rejected_version_ = 0;
   std::string last_rejection_reason_;
 
-  Histogram lateness_, exec_;  // policy/status thread
+  policy::Histogram lateness_, exec_;  // policy/status thread
 
   // The shadow's figures, of version shadow_stats_version_ (policy/status thread).
   struct ShadowStats {
@@ -122,8 +122,8 @@ class ControllerNode {
     std::uint64_t records = 0;
     std::uint64_t at_limit = 0;
     double diff_sum = 0.0;
-    Histogram diff_micro;  // |shadow - active| in millionths of an action unit
-    Histogram exec;
+    policy::Histogram diff_micro;  // |shadow - active| in millionths of an action unit
+    policy::Histogram exec;
   };
   ShadowStats shadow_stats_;
 };

@@ -7,9 +7,9 @@
 #include <thread>
 #include <vector>
 
-#include "rt_controller/controller/histogram.hpp"
+#include "rt_controller/policy/histogram.hpp"
 #include "rt_controller/controller/latest_value.hpp"
-#include "rt_controller/controller/observation_window.hpp"
+#include "rt_controller/policy/observation_window.hpp"
 #include "rt_controller/controller/policy_slot.hpp"
 #include "rt_controller/controller/rt_thread.hpp"
 #include "rt_controller/controller/spsc_ring.hpp"
@@ -139,7 +139,7 @@ TEST(ControllerPolicySlot, FullRetireRingDefersTheSwapInsteadOfFreeing) {
 }
 
 TEST(ControllerObservationWindow, LagLayoutAndRepeatOldest) {
-  ObservationWindow w(2, 3, 6);
+  policy::ObservationWindow w(2, 3, 6);
   const double a[2] = {1, 2}, b[2] = {3, 4}, c[2] = {5, 6}, d[2] = {7, 8};
   w.push(a);
   EXPECT_EQ(std::vector<double>(w.inputs().begin(), w.inputs().end()), (std::vector<double>{1, 2, 1, 2, 1, 2}));
@@ -152,11 +152,11 @@ TEST(ControllerObservationWindow, LagLayoutAndRepeatOldest) {
   EXPECT_EQ(w.filled(), 0u);
   w.push(a);
   EXPECT_EQ(std::vector<double>(w.inputs().begin(), w.inputs().end()), (std::vector<double>{1, 2, 1, 2, 1, 2}));
-  EXPECT_THROW(ObservationWindow(6, 30, 179), std::invalid_argument);
+  EXPECT_THROW(policy::ObservationWindow(6, 30, 179), std::invalid_argument);
 }
 
 TEST(ControllerHistogram, QuantilesWithinBucketError) {
-  Histogram h;
+  policy::Histogram h;
   EXPECT_EQ(h.quantile(0.5), 0u);
   for (int i = 1; i <= 10000; ++i) h.add(i * 1000);  // 1 us .. 10 ms
   EXPECT_EQ(h.count(), 10000u);

@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "rt_controller/controller/controller_core.hpp"
-#include "rt_controller/controller/histogram.hpp"
+#include "rt_controller/policy/histogram.hpp"
 #include "rt_controller/controller/rt_thread.hpp"
 #include "tests/controller/test_util.hpp"
 
@@ -69,7 +69,7 @@ Result run_stress(std::chrono::milliseconds duration, std::int64_t period_ns, bo
   std::thread consumer([&] {
     std::map<std::uint64_t, policy::CompiledPolicy> compiled;
     std::uint64_t last_version = 0;
-    Histogram lateness;
+    policy::Histogram lateness;
     ActionSample a;
     CycleTiming t;
     auto drain = [&] {

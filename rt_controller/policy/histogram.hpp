@@ -10,7 +10,7 @@
 #include <bit>
 #include <cstdint>
 
-namespace fuzzyrl::controller {
+namespace fuzzyrl::policy {
 
 class Histogram {
  public:
@@ -64,4 +64,4 @@ class Histogram {
   std::uint64_t max_ = 0;
 };
 
-}  // namespace fuzzyrl::controller
+}  // namespace fuzzyrl::policy

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace fuzzyrl::controller {
+namespace fuzzyrl::policy {
 
 class ObservationWindow {
  public:
@@ -65,4 +65,4 @@ class ObservationWindow {
   std::vector<double> inputs_;
 };
 
-}  // namespace fuzzyrl::controller
+}  // namespace fuzzyrl::policy
