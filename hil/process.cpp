@@ -36,7 +36,7 @@ ChildProcess& ChildProcess::operator=(ChildProcess&& o) noexcept {
 }
 
 void ChildProcess::start(const std::vector<std::string>& argv, const std::string& stdout_path,
-                         const std::string& stderr_path) {
+                         const std::string& stderr_path, int parent_death_signal) {
   if (argv.empty()) throw std::runtime_error("no program to start");
   if (access(argv[0].c_str(), X_OK) != 0) {
     throw std::runtime_error("cannot run '" + argv[0] + "': " + std::strerror(errno));
@@ -51,7 +51,7 @@ void ChildProcess::start(const std::vector<std::string>& argv, const std::string
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    prctl(PR_SET_PDEATHSIG, parent_death_signal);
     if (getppid() != parent) _exit(127);
     // New process group: a terminal's Ctrl-C reaches the runner, which stops its children.
     setpgid(0, 0);

@@ -7,6 +7,8 @@
 // only calls async-signal-safe functions before exec.
 #include <sys/types.h>
 
+#include <csignal>
+
 #include <chrono>
 #include <optional>
 #include <string>
@@ -24,8 +26,12 @@ class ChildProcess {
   ChildProcess& operator=(ChildProcess&& other) noexcept;
 
   // argv[0] is the executable path. Throws std::runtime_error naming it when it
-  // cannot be started (missing file, fork failure).
-  void start(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path);
+  // cannot be started (missing file, fork failure). The kernel sends the child
+  // `parent_death_signal` if this process dies: SIGKILL for the harness, whose
+  // faults kill children anyway; SIGTERM where a child should still write its files
+  // (the demo).
+  void start(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path,
+             int parent_death_signal = SIGKILL);
 
   bool started() const { return pid_ > 0; }
   pid_t pid() const { return pid_; }

@@ -192,7 +192,7 @@ void run(const Options& o) {
                              (run_dir / "controller.log").string() + ")");
   }
 
-  std::vector<Series> series{{"controller", children[0].pid, {}}, {"plant", children[1].pid, {}},
+  std::vector<Series> series{{"controller", children[0].pid(), {}}, {"plant", children[1].pid(), {}},
                              {"publisher", getpid(), {}}};
   std::ofstream rss_csv(run_dir / "rss.csv");
   rss_csv << "seconds,controller_kib,plant_kib,publisher_kib,controller_misses,controller_cycles\n";
