@@ -127,7 +127,7 @@ struct DemoPlan {
   // (180 s before the fitness stopped rollouts that cannot beat their particle's best),
   // so up to about 240 s more are left for the extra rounds before the deadline. With
   // two swarms (below) 20 of 22 full runs met the rule, the last 8 of 8
-  // (docs/notes/node.md, sessions 8-9).
+  // (docs/notes/node.md, "The default demo").
   int until_live_success = 5;
   // The trainer's --failure-penalty: the model fitness charges 50 per start state that
   // does not end in the goal (beyond the paper). Offline on three demos' data at the full
