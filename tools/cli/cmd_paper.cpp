@@ -29,6 +29,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -800,9 +801,14 @@ json PaperRun::run() {
     const json summary = read_json_file(s.summary());
     char line[256];
     if (s.method == "fpsrl") {
-      std::snprintf(line, sizeof line, "%s done in %s: model penalty %.1f, real %.1f (success %.0f %%)",
-                    s.name().c_str(), duration_text(took).c_str(), -summary["model_fitness"].get<double>(),
-                    -summary["real_fitness"].get<double>(), 100.0 * summary.value("real_success_rate", 0.0));
+      std::snprintf(line, sizeof line, "%s done in %s: model penalty %.1f, real %.1f", s.name().c_str(),
+                    duration_text(took).c_str(), -summary["model_fitness"].get<double>(),
+                    -summary["real_fitness"].get<double>());
+      if (o_.plant == "cartpole") {
+        const std::size_t used = std::strlen(line);
+        std::snprintf(line + used, sizeof line - used, " (success %.0f %%)",
+                      100.0 * summary.value("real_success_rate", 0.0));
+      }
     } else {
       std::snprintf(line, sizeof line, "%s done in %s: front of %d, best model penalty %.1f, best real %.1f",
                     s.name().c_str(), duration_text(took).c_str(), summary.value("front_size", 0),
