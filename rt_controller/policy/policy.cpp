@@ -29,8 +29,8 @@ PlantSpec make_ib_spec() {
   for (int k = 0; k < kHistory; ++k) {
     for (const char* obs : kObservations) spec.inputs.push_back(std::string(obs) + "@" + std::to_string(k));
   }
-  spec.actions = {ActionSpec{"delta_v", -1.0, 1.0}, ActionSpec{"delta_g", -1.0, 1.0},
-                  ActionSpec{"delta_h", -1.0, 1.0}};
+  spec.actions = {ActionSpec{"delta_v", -1.0, 1.0, ""}, ActionSpec{"delta_g", -1.0, 1.0, ""},
+                  ActionSpec{"delta_h", -1.0, 1.0, ""}};
   // The benchmark's values are dimensionless: v, g, h, p in [0, 100], consumption and fatigue >= 0.
   spec.value_ranges = {{0, 100, ""}, {0, 100, ""}, {0, 100, ""}, {0, 100, ""}, {0, 5000, ""}, {0, 300, ""}};
   return spec;

@@ -82,7 +82,8 @@ Result run_stress(std::chrono::milliseconds duration, std::int64_t period_ns, bo
           compiled[a.policy_version] = policy::CompiledPolicy::compile(policy_of(a.policy_version), policy::cartpole_spec());
           ++r.versions_seen;
         }
-        if (a.values[0] != test::expected_cartpole_action(compiled[a.policy_version], a.obs_seq)[0]) ++r.mismatches;
+        // (.at, not []: GCC 12 warns falsely with -Wnull-dereference on the latter)
+        if (a.values[0] != test::expected_cartpole_action(compiled[a.policy_version], a.obs_seq).at(0)) ++r.mismatches;
       }
       while (loop.pop_timing(t)) {
         lateness.add(t.wake_ns - t.deadline_ns);

@@ -277,7 +277,9 @@ TEST_F(TrainerNodeOffline, FpsrlLineagesTakeTheRoundsInTurn) {
     // The overall best is the best round so far, of whichever lineage.
     EXPECT_DOUBLE_EQ(best[i], *std::max_element(round_best.begin(), round_best.begin() + static_cast<std::ptrdiff_t>(i) + 1));
     // A lineage never gets worse: it continues from its own best.
-    if (i >= 2) EXPECT_GE(round_best[i], round_best[i - 2]);
+    if (i >= 2) {
+      EXPECT_GE(round_best[i], round_best[i - 2]);
+    }
   }
   ASSERT_GE(summary["published"].size(), 1u);
   const auto version = summary["published"].back()["version"].get<std::uint64_t>();
@@ -313,7 +315,9 @@ TEST_F(TrainerNodeOffline, FpsrlRestartsAStalledSwarmFromItsBest) {
     const double before = *std::max_element(round_best.begin(), round_best.begin() + static_cast<std::ptrdiff_t>(i));
     const bool stalled = !(round_best[i] - before > 1e-3 * std::abs(before));
     stalls += stalled ? 1 : 0;
-    if (i + 1 < round_best.size()) EXPECT_EQ(restarted[i + 1], stalled) << "round " << i + 1;
+    if (i + 1 < round_best.size()) {
+      EXPECT_EQ(restarted[i + 1], stalled) << "round " << i + 1;
+    }
   }
   EXPECT_GE(stalls, 1) << "the tiny budget is expected to stall at least once";
   EXPECT_EQ(summary["restarts"].get<int>(), stalls);

@@ -256,8 +256,8 @@ TEST(IbColumnStep, EachRolloutAloneAndTheSetpointMerge) {
     MatrixF oc(1, 1), of(1, 1);
     fc.forward(in, mws, oc);
     ff.forward(in, mws, of);
-    EXPECT_NEAR(nx[4], std::max(0.0, static_cast<double>(oc(0, 0))), 2e-3 * std::abs(oc(0, 0)) + 1e-3) << i;
-    EXPECT_NEAR(nx[5], std::max(0.0, static_cast<double>(of(0, 0))), 2e-3 * std::abs(of(0, 0)) + 1e-3) << i;
+    EXPECT_NEAR(nx[4], std::max(0.0, static_cast<double>(oc(0, 0))), 2e-3 * std::abs(static_cast<double>(oc(0, 0))) + 1e-3) << i;
+    EXPECT_NEAR(nx[5], std::max(0.0, static_cast<double>(of(0, 0))), 2e-3 * std::abs(static_cast<double>(of(0, 0))) + 1e-3) << i;
     EXPECT_EQ(nx[3], s[3]);
   }
 }

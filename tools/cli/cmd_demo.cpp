@@ -285,7 +285,10 @@ class Tail {
     std::ifstream in(path_, std::ios::binary);
     if (!in) return out;
     in.seekg(static_cast<std::streamoff>(offset_));
-    std::string chunk((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // (rdbuf, not istreambuf_iterator: GCC 12 warns falsely with -Wnull-dereference on the latter)
+    std::ostringstream rest;
+    rest << in.rdbuf();
+    const std::string chunk = rest.str();
     std::size_t start = 0;
     for (;;) {
       const auto nl = chunk.find('\n', start);

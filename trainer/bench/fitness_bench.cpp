@@ -5,8 +5,8 @@
 //
 //   build/bin/trainer_fitness_bench                      (random networks of the
 //       default architecture: the cost depends on the shapes, not the weights)
-//   FUZZYRL_CARTPOLE_MODEL=m.json FUZZYRL_IB_MODEL=ib.json FUZZYRL_IB_DATA=ib.csv \
-//       build/bin/trainer_fitness_bench                  (trained models)
+//   FUZZYRL_CARTPOLE_MODEL=m.json FUZZYRL_IB_MODEL=ib.json FUZZYRL_IB_DATA=ib.csv
+//       build/bin/trainer_fitness_bench                  (trained models; one command line)
 //
 // Counters: evals/s = fitness evaluations (one policy over all start states),
 // steps/s = model steps (one state, one step), GFLOP/s = network FLOPs per second.

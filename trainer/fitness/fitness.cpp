@@ -455,10 +455,11 @@ class RealEngine final : public FitnessEngine {
     for (int w = 0; w < pool_.size(); ++w) {
       Worker wk;
       wk.state = plant_->make_state();
-      wk.inputs.resize(spec_.inputs.size());
-      wk.window_next.resize(spec_.inputs.size());
-      wk.obs.resize(obs.size());
-      wk.action.resize(spec_.actions.size());
+      // (assign, not resize: GCC 12 warns falsely with -Wnull-dereference on the latter)
+      wk.inputs.assign(spec_.inputs.size(), 0.0);
+      wk.window_next.assign(spec_.inputs.size(), 0.0);
+      wk.obs.assign(obs.size(), 0.0);
+      wk.action.assign(spec_.actions.size(), 0.0);
       workers_.push_back(std::move(wk));
     }
   }

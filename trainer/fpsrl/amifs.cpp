@@ -25,7 +25,7 @@ Discretised discretise_equal_frequency(std::span<const double> values, std::size
   }
   Discretised d;
   d.bins = thresholds.size() + 1;
-  d.bin.resize(n);
+  d.bin.assign(n, 0);  // (assign, not resize: GCC 12 warns falsely with -Wnull-dereference on the latter)
   for (std::size_t i = 0; i < n; ++i) {
     d.bin[i] = static_cast<std::uint16_t>(std::upper_bound(thresholds.begin(), thresholds.end(), values[i]) -
                                           thresholds.begin());

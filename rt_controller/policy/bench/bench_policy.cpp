@@ -31,7 +31,7 @@ const PlantSpec& spec_with(int inputs) {
     // (append, not "x" + to_string: GCC 12 warns falsely with -Wrestrict on the latter)
     spec.name = std::string("bench").append(std::to_string(inputs));
     for (int i = 0; i < inputs; ++i) spec.inputs.push_back(std::string("x").append(std::to_string(i)));
-    spec.actions = {ActionSpec{"u", -1.0, 1.0}};
+    spec.actions = {ActionSpec{"u", -1.0, 1.0, ""}};
   }
   return spec;
 }
