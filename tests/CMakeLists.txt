@@ -1,9 +1,11 @@
 # tests/: one folder per area (unit tests) plus integration/ (real processes over
-# real Fast DDS). Each folder with a CMakeLists.txt is picked up.
+# real Fast DDS). Each folder with a CMakeLists.txt is picked up; support/ (the helpers
+# the tests share, fuzzyrl::test_support) first.
 include(GoogleTest)
+add_subdirectory(support)
 file(GLOB children LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(child ${children})
-  if(IS_DIRECTORY ${child} AND EXISTS ${child}/CMakeLists.txt)
+  if(IS_DIRECTORY ${child} AND EXISTS ${child}/CMakeLists.txt AND NOT child STREQUAL "${CMAKE_CURRENT_SOURCE_DIR}/support")
     add_subdirectory(${child})
   endif()
 endforeach()

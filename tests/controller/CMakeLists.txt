@@ -11,10 +11,11 @@ target_link_libraries(controller_unit_tests PRIVATE fuzzyrl::controller GTest::g
 target_compile_definitions(controller_unit_tests PRIVATE FUZZYRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(controller_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
-# Own binary: it replaces the global operator new/delete to count allocations.
+# Own binary: it counts allocations (fuzzyrl::test_alloc_counter replaces the global
+# operator new/delete).
 add_executable(controller_alloc_test alloc_test.cpp)
 fuzzyrl_warnings(controller_alloc_test)
-target_link_libraries(controller_alloc_test PRIVATE fuzzyrl::controller GTest::gtest)
+target_link_libraries(controller_alloc_test PRIVATE fuzzyrl::controller fuzzyrl::test_alloc_counter GTest::gtest)
 gtest_discover_tests(controller_alloc_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # Threads: hot swap every cycle, I/O paths; the one to run under the tsan preset.
@@ -27,7 +28,7 @@ gtest_discover_tests(controller_stress_test DISCOVERY_TIMEOUT 60 PROPERTIES LABE
 if(TARGET fuzzyrl-controller AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/process_test.cpp)
   add_executable(controller_process_test process_test.cpp)
   fuzzyrl_warnings(controller_process_test)
-  target_link_libraries(controller_process_test PRIVATE fuzzyrl::controller GTest::gtest_main)
+  target_link_libraries(controller_process_test PRIVATE fuzzyrl::controller fuzzyrl::test_support GTest::gtest_main)
   target_compile_definitions(controller_process_test PRIVATE
     FUZZYRL_CONTROLLER_EXE="$<TARGET_FILE:fuzzyrl-controller>"
     FUZZYRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,78 +1,34 @@
-// The real-time path never allocates: global operator new/delete are replaced to
-// count calls while the cycle runs (the Drake limit-malloc idea). 10,000 cycles after
+// The real-time path never allocates: allocations and frees are counted while the cycle
+// runs (tests/support/alloc_guard.hpp; the Drake limit-malloc idea). 10,000 cycles after
 // warm-up, with new observations, policy swaps and HOLD/RUNNING transitions.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <thread>
-#include <new>
 #include <vector>
 
 #include "rt_controller/controller/controller_core.hpp"
 #include "rt_controller/controller/rt_thread.hpp"
 #include "rt_controller/policy/random_policy.hpp"
 #include "tests/controller/test_util.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-std::atomic<long> g_frees{0};
-
-void* counted_alloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void counted_free(void* p) noexcept {
-  if (p != nullptr && g_counting.load(std::memory_order_relaxed)) g_frees.fetch_add(1, std::memory_order_relaxed);
-  std::free(p);
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p) noexcept { counted_free(p); }
-void operator delete[](void* p) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
+#include "tests/support/alloc_guard.hpp"
 
 namespace fuzzyrl::controller {
 namespace {
 
-struct Guard {
-  Guard() {
-    g_allocations = 0;
-    g_frees = 0;
-    g_counting = true;
-  }
-  ~Guard() { g_counting = false; }
-};
+using test_support::AllocationGuard;
 
 TEST(ControllerAlloc, CounterSeesAllocations) {
   // The counter itself works: an allocation under the guard is seen.
   long seen = 0;
   {
-    Guard g;
+    const AllocationGuard g;
     auto* v = new std::vector<int>(10);
+    test_support::escape(v);  // the compiler may not drop the pair
     delete v;
-    seen = g_allocations.load();
+    seen = g.allocations();
   }
   EXPECT_GE(seen, 2);
 }
@@ -91,6 +47,7 @@ void run_cycles(const CoreOptions& options, std::vector<policy::Policy> policies
   std::int64_t t = 0;
   ActionSample a;
   ShadowRecord r;
+  long allocations = 0, frees = 0;  // in the counted cycles
   auto step = [&](std::uint64_t i, bool counted) {
     // Every third cycle a new observation; every 500 a swap; a gap of 20 cycles
     // without data every 2000 (HOLD and back).
@@ -100,9 +57,14 @@ void run_cycles(const CoreOptions& options, std::vector<policy::Policy> policies
       core.shadow_slot().offer(std::move(shadows[next_policy]));
     }
     if (i % 500 == 250 && next_policy < ready.size()) core.slot().offer(std::move(ready[next_policy++]));
-    if (counted) g_counting = true;
-    core.cycle(t += options.period_ns);
-    g_counting = false;
+    if (counted) {
+      const AllocationGuard g;  // the cycle only, not the test's own draining below
+      core.cycle(t += options.period_ns);
+      allocations += g.allocations();
+      frees += g.frees();
+    } else {
+      core.cycle(t += options.period_ns);
+    }
     while (core.pop_action(a)) {
     }
     while (core.pop_shadow_record(r)) {
@@ -111,11 +73,9 @@ void run_cycles(const CoreOptions& options, std::vector<policy::Policy> policies
     core.shadow_slot().collect();
   };
   for (std::uint64_t i = 0; i < 1000; ++i) step(i, false);  // warm-up
-  g_allocations = 0;
-  g_frees = 0;
   for (std::uint64_t i = 1000; i < 11000; ++i) step(i, true);
-  EXPECT_EQ(g_allocations.load(), 0) << "allocations in 10,000 cycles";
-  EXPECT_EQ(g_frees.load(), 0) << "frees in 10,000 cycles";
+  EXPECT_EQ(allocations, 0) << "allocations in 10,000 cycles";
+  EXPECT_EQ(frees, 0) << "frees in 10,000 cycles";
   EXPECT_GE(core.counters().swaps.load(), 10u) << "swaps happened while counting";
   EXPECT_GE(core.counters().hold_entries.load(), 3u) << "HOLD was entered while counting";
   if (with_shadow) {
@@ -168,7 +128,7 @@ TEST(ControllerAlloc, PeriodicLoopAllocatesNothing) {
   std::uint64_t n = 0;
   loop.run(stop, [&](std::int64_t, std::int64_t wake) { core.cycle(wake); }, 50);  // warm-up
   {
-    Guard g;
+    const AllocationGuard g;
     loop.run(
         stop,
         [&](std::int64_t, std::int64_t wake) {
@@ -176,8 +136,8 @@ TEST(ControllerAlloc, PeriodicLoopAllocatesNothing) {
           core.cycle(wake);
         },
         300);
-    g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0);
+    const long allocations = g.allocations();
+    EXPECT_EQ(allocations, 0);
   }
   EXPECT_EQ(loop.cycles(), 350u);
 }
@@ -209,11 +169,10 @@ TEST(ControllerAlloc, ObservationTriggeredLoopAllocatesNothing) {
   }
   long allocations = 0, frees = 0;
   {
-    Guard g;
+    const AllocationGuard g;  // process-wide: the poster thread counts too
     loop.run_triggered(stop, signal, [&](std::int64_t, std::int64_t wake) { core.cycle(wake); }, 300);
-    g_counting = false;
-    allocations = g_allocations.load();
-    frees = g_frees.load();
+    allocations = g.allocations();
+    frees = g.frees();
   }
   poster_stop = true;
   poster.join();

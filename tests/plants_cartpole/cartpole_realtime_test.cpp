@@ -5,59 +5,29 @@
 
 #include <LinearMath/btAlignedAllocator.h>
 #include <array>
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <thread>
 #include <vector>
 
 #include "plants/cartpole/cartpole_plant.hpp"
-
-namespace {
-
-// Counting is switched on only around the measured loop, and only counts the
-// thread that switched it on (gtest's own threads, if any, do not disturb it).
-thread_local bool t_counting = false;
-std::atomic<long> g_allocations{0};
-
-void note_allocation() {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-
-void* counting_malloc(std::size_t size) {
-  note_allocation();
-  return std::malloc(size);
-}
-void counting_free(void* p) { std::free(p); }
-
-}  // namespace
-
-// Replaced global allocation functions (Drake's limit-malloc idea).
-void* operator new(std::size_t size) {
-  note_allocation();
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/alloc_guard.hpp"
 
 namespace fuzzyrl::plants {
 namespace {
 
 TEST(PlantsCartpoleRealtime, StepDoesNotAllocateAfterWarmUp) {
+  using test_support::AllocationGuard;
+  using test_support::AllocationScope;
   // Bullet allocates through btAlignedAlloc (malloc underneath): route it through the
-  // counter as well. Both default and custom functions are malloc/free, so blocks
-  // allocated before the switch are freed correctly after it.
-  btAlignedAllocSetCustom(counting_malloc, counting_free);
+  // counter as well (the sanitizer builds do not count malloc itself). Both default and
+  // custom functions are malloc/free, so blocks allocated before the switch are freed
+  // correctly after it.
+  btAlignedAllocSetCustom(test_support::counting_malloc, test_support::counting_free);
   CartPolePlant plant;
   auto state = plant.make_state();
   plant.reset(*state, 11);
   std::array<double, 4> obs{};
-  g_allocations = 0;
-  t_counting = true;
+  // Only this thread's allocations count (gtest's own threads, if any, do not disturb it).
+  const AllocationGuard guard(AllocationScope::kThisThread);
   long refused = 0;
   for (int i = 0; i < 5000; ++i) {
     const double force = (i % 7 - 3) * 11.0;  // includes clipped values
@@ -66,14 +36,13 @@ TEST(PlantsCartpoleRealtime, StepDoesNotAllocateAfterWarmUp) {
     plant.observe(*state, obs);
     plant.get_full_state(*state, obs);
   }
-  t_counting = false;
+  const long during_steps = guard.allocations();
   EXPECT_EQ(refused, 0);
-  EXPECT_EQ(g_allocations.load(), 0) << "allocations during 5000 steps";
+  EXPECT_EQ(during_steps, 0) << "allocations during 5000 steps";
   // The counter works: a state does allocate.
-  t_counting = true;
+  const AllocationGuard making_a_state(AllocationScope::kThisThread);
   auto another = plant.make_state();
-  t_counting = false;
-  EXPECT_GT(g_allocations.load(), 0);
+  EXPECT_GT(making_a_state.allocations(), 0);
 }
 
 // Runs `steps` steps of trajectory `index` and returns every observation.

@@ -9,7 +9,7 @@ gtest_discover_tests(plants_dataset_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS 
 if(TARGET fuzzyrl)
   add_executable(plants_dataset_cli_test dataset_cli_test.cpp)
   fuzzyrl_warnings(plants_dataset_cli_test)
-  target_link_libraries(plants_dataset_cli_test PRIVATE fuzzyrl::plants nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(plants_dataset_cli_test PRIVATE fuzzyrl::plants fuzzyrl::test_support nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(plants_dataset_cli_test PRIVATE FUZZYRL_CLI="$<TARGET_FILE:fuzzyrl>")
   add_dependencies(plants_dataset_cli_test fuzzyrl)
   gtest_discover_tests(plants_dataset_cli_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)

@@ -13,7 +13,8 @@ target_compile_definitions(plants_ib_tests PRIVATE FUZZYRL_IB_GOLDEN_DIR="${IB_G
 # The tests compare the port's doubles with ==; contraction into FMA (-march=native)
 # would make the test's own arithmetic differ from the port's by an ulp.
 target_compile_options(plants_ib_tests PRIVATE -ffp-contract=off)
-target_link_libraries(plants_ib_tests PRIVATE fuzzyrl::plants GTest::gtest GTest::gtest_main)
+# fuzzyrl::test_alloc_counter: ib_plant_test counts allocations per step.
+target_link_libraries(plants_ib_tests PRIVATE fuzzyrl::plants fuzzyrl::test_alloc_counter GTest::gtest GTest::gtest_main)
 gtest_discover_tests(plants_ib_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # The `fuzzyrl ib-replay` command, run as a real process.
@@ -24,6 +25,6 @@ if(TARGET fuzzyrl)
   target_compile_definitions(plants_ib_cli_tests PRIVATE
     FUZZYRL_IB_GOLDEN_DIR="${IB_GOLDEN_DIR}"
     FUZZYRL_CLI="$<TARGET_FILE:fuzzyrl>")
-  target_link_libraries(plants_ib_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_link_libraries(plants_ib_cli_tests PRIVATE fuzzyrl::test_support nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   gtest_discover_tests(plants_ib_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)
 endif()

@@ -2,33 +2,13 @@
 // reward, full-state restart, no allocation per step.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
-#include <new>
 #include <thread>
 #include <vector>
 
 #include "plants/ib/ib_plant.hpp"
-
-// A counting global operator new: step() must not allocate (STYLE.md "The proof").
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// malloc/free behind new/delete is the intended pairing here.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/alloc_guard.hpp"
 
 namespace fuzzyrl::plants {
 namespace {
@@ -218,7 +198,8 @@ TEST(PlantsIbPlant, StepDoesNotAllocate) {
   Obs obs{};
   const double act[3] = {0.5, -0.5, 0.25};
   for (int t = 0; t < 10; ++t) plant->step(*state, act, obs);  // warm-up
-  const long before = g_allocations.load();
+  // Counted in every thread (STYLE.md "The proof").
+  const test_support::AllocationGuard guard;
   for (int t = 0; t < 10000; ++t) {
     const double a[3] = {std::sin(t * 0.1), std::cos(t * 0.07), (t % 3) - 1.0};
     plant->step(*state, a, obs);
@@ -227,7 +208,7 @@ TEST(PlantsIbPlant, StepDoesNotAllocate) {
   const double nan_action[3] = {std::nan(""), 0, 0};
   plant->step(*state, nan_action, obs);
   plant->reset(*state, 10);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(guard.allocations(), 0);
 }
 
 TEST(PlantsIbPlant, StatesStepIndependentlyOnThreads) {

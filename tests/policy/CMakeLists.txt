@@ -11,10 +11,9 @@ add_executable(policy_tests
   render_test.cpp
   export_test.cpp
   uniform_random_test.cpp
-  compiled_bytes_test.cpp
-  alloc_counter.cpp)
+  compiled_bytes_test.cpp)
 fuzzyrl_warnings(policy_tests)
-target_link_libraries(policy_tests PRIVATE fuzzyrl::policy GTest::gtest_main)
+target_link_libraries(policy_tests PRIVATE fuzzyrl::policy fuzzyrl::test_alloc_counter GTest::gtest_main)
 target_compile_definitions(policy_tests PRIVATE FUZZYLITE_PROGRAM="${FUZZYLITE_PROGRAM}")
 gtest_discover_tests(policy_tests TEST_PREFIX "policy." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
@@ -22,7 +21,7 @@ gtest_discover_tests(policy_tests TEST_PREFIX "policy." DISCOVERY_TIMEOUT 60 PRO
 if(TARGET fuzzyrl)
   add_executable(policy_cli_tests cli_test.cpp)
   fuzzyrl_warnings(policy_cli_tests)
-  target_link_libraries(policy_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(policy_cli_tests PRIVATE fuzzyrl::test_support GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(policy_cli_tests PRIVATE FUZZYRL_CLI="$<TARGET_FILE:fuzzyrl>")
   add_dependencies(policy_cli_tests fuzzyrl)
   gtest_discover_tests(policy_cli_tests TEST_PREFIX "policy." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)

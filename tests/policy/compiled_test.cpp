@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/policy/alloc_counter.hpp"
+#include "tests/support/alloc_guard.hpp"
 
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/random_policy.hpp"
@@ -168,13 +168,13 @@ TEST(PolicyCompiled, EvaluateAndBatchWithScratchDoNotAllocate) {
   std::vector<double> states(300 * 180, 0.5);
   std::vector<double> actions(300 * 3);
   std::vector<double> scratch(compiled.batch_scratch_size(300));
-  test::start_counting_allocations();
+  const test_support::AllocationGuard guard;
   for (int i = 0; i < 100; ++i) {
     compiled.evaluate(std::span<const double>(states.data(), 180), std::span<double>(actions.data(), 3));
     compiled.weighted_average(std::span<const double>(states.data(), 180), std::span<double>(actions.data(), 3));
   }
   compiled.evaluate_batch(states.data(), 300, 180, actions.data(), scratch);
-  EXPECT_EQ(test::stop_counting_allocations(), 0);
+  EXPECT_EQ(guard.allocations(), 0);
 }
 
 }  // namespace

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/policy/alloc_counter.hpp"
+#include "tests/support/alloc_guard.hpp"
 
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/export.hpp"
@@ -90,9 +90,9 @@ TEST(PolicyUniformRandom, BatchEqualsSingleStateWithoutAllocating) {
   std::vector<double> states(150 * 180);
   for (std::size_t i = 0; i < states.size(); ++i) states[i] = std::sin(0.37 * static_cast<double>(i));
   std::vector<double> batch(150 * 3), single(3), scratch(compiled.batch_scratch_size(150));
-  test::start_counting_allocations();
+  const test_support::AllocationGuard guard;
   compiled.evaluate_batch(states.data(), 150, 180, batch.data(), scratch);
-  EXPECT_EQ(test::stop_counting_allocations(), 0);
+  EXPECT_EQ(guard.allocations(), 0);
   for (std::size_t i = 0; i < 150; ++i) {
     compiled.evaluate(std::span<const double>(states.data() + i * 180, 180), single);
     for (std::size_t a = 0; a < 3; ++a) EXPECT_EQ(batch[i * 3 + a], single[a]);

@@ -12,7 +12,7 @@ if(TARGET fuzzyrl AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   add_dependencies(trainer_distributed_mpi_tests fuzzyrl)
   target_compile_definitions(trainer_distributed_mpi_tests PRIVATE FUZZYRL_CLI="$<TARGET_FILE:fuzzyrl>"
     FUZZYRL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
-  target_link_libraries(trainer_distributed_mpi_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(trainer_distributed_mpi_tests PRIVATE fuzzyrl::test_support nlohmann_json::nlohmann_json GTest::gtest_main)
   # One at a time: each test starts jobs of up to 3 ranks on this machine's cores.
   gtest_discover_tests(trainer_distributed_mpi_tests TEST_PREFIX "trainer_distributed." DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)

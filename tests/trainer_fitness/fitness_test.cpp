@@ -1,14 +1,11 @@
 // Fitness engine: F as the paper defines it, thread-count independence, batching,
 // no allocation in the rollout loop, real-plant rollouts, start states, PSO-P.
 #include <algorithm>
-#include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
-#include <new>
 #include <set>
 #include <span>
 #include <sstream>
@@ -22,54 +19,7 @@
 #include "rt_controller/policy/random_policy.hpp"
 #include "trainer/fitness/fitness.hpp"
 #include "trainer/pso/pso.hpp"
-
-// Counts heap allocations of this test binary (all threads): operator new, and
-// (outside the sanitizer builds, which intercept it themselves) the C allocator that
-// Eigen's matrices use, through glibc's documented replacement of malloc.
-static std::atomic<long> g_allocations{0};
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-void* malloc(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-void* memalign(std::size_t alignment, std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(alignment, n);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t n) { return memalign(alignment, n); }
-int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
-  *out = memalign(alignment, n);
-  return *out != nullptr ? 0 : ENOMEM;
-}
-void free(void* p) { __libc_free(p); }
-}
-void* operator new(std::size_t n) {
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-#else
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-#endif
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/alloc_guard.hpp"
 
 namespace fuzzyrl::trainer {
 namespace {
@@ -396,7 +346,9 @@ TEST(Fitness, FloorsStopOnlyPoliciesThatCannotBeatThem) {
     engine->evaluate(ptrs, out, mixed);
     for (std::size_t i = 0; i < pols.size(); ++i) {
       EXPECT_EQ(out[i].pruned, i % 2 == 1) << "policy " << i;
-      if (i % 2 == 0) EXPECT_EQ(out[i].fitness, full[i].fitness) << "policy " << i;
+      if (i % 2 == 0) {
+        EXPECT_EQ(out[i].fitness, full[i].fitness) << "policy " << i;
+      }
     }
     EXPECT_THROW(engine->evaluate(ptrs, out, std::vector<double>(3, 0.0)), std::invalid_argument);
   }
@@ -477,8 +429,10 @@ TEST(Fitness, ASwarmWithFloorsMovesExactlyAsWithout) {
   }
 }
 
-// Counted with malloc too (outside sanitizer builds), so Eigen's heap use would show.
+// Counted in every thread, with malloc too (outside sanitizer builds), so Eigen's heap
+// use would show (tests/support/alloc_guard.hpp).
 TEST(Fitness, NoAllocationInTheRolloutLoop) {
+  using test_support::AllocationGuard;
   for (const std::string plant : {"cartpole", "ib"}) {
     const auto model = random_model(plant, plant == "cartpole" ? 2.0 : 0.0);
     const auto pols = random_policies(plant == "cartpole" ? policy::cartpole_spec() : policy::ib_spec(), 3);
@@ -497,21 +451,22 @@ TEST(Fitness, NoAllocationInTheRolloutLoop) {
     run(*longer, pols);
     std::vector<const policy::CompiledPolicy*> ptrs{&pols[0], &pols[1], &pols[2]};
     std::vector<FitnessResult> out(3);
-    const long a0 = g_allocations.load();
+    const AllocationGuard guard;
+    const long a0 = guard.allocations();
     shorter->evaluate(ptrs, out);
-    const long a1 = g_allocations.load();
+    const long a1 = guard.allocations();
     longer->evaluate(ptrs, out);
-    const long a2 = g_allocations.load();
+    const long a2 = guard.allocations();
     // 20x the steps, the same allocations: none happen per step.
     EXPECT_EQ(a2 - a1, a1 - a0) << plant;
   }
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-  // The counter sees the C allocator (what Eigen uses), not only operator new.
-  const long before = g_allocations.load();
-  Eigen::MatrixXf m(64, 64);
-  m.setZero();
-  EXPECT_GT(g_allocations.load(), before);
-#endif
+  if (test_support::counts_malloc()) {
+    // The counter sees the C allocator (what Eigen uses), not only operator new.
+    const AllocationGuard guard;
+    Eigen::MatrixXf m(64, 64);
+    m.setZero();
+    EXPECT_GT(guard.allocations(), 0);
+  }
 }
 
 // Every policy's F is the same bit for bit whatever the batch around it: alone, in
@@ -530,7 +485,9 @@ TEST(Fitness, ResultsDoNotDependOnBatchCompositionOrFloors) {
   const auto some = run(*engine, odd);
   for (std::size_t i = 0; i < pols.size(); ++i) {
     EXPECT_EQ(rev[pols.size() - 1 - i].fitness, base[i].fitness) << i;
-    if (i % 2 == 1) EXPECT_EQ(some[i / 2].fitness, base[i].fitness) << i;
+    if (i % 2 == 1) {
+      EXPECT_EQ(some[i / 2].fitness, base[i].fitness) << i;
+    }
   }
   // Floors at the median: the policies above it are scored exactly as without.
   std::vector<double> sorted;
