@@ -4,11 +4,7 @@
 // process killed at the end whatever happens.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -40,8 +36,9 @@
 #include "idl/topics.hpp"
 #include "idl/policy_msg.hpp"
 #include "tests/controller/test_util.hpp"
-
-extern char** environ;
+#include "tests/support/process.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tests/support/wait.hpp"
 
 namespace fuzzyrl::controller {
 namespace {
@@ -51,67 +48,10 @@ using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
-std::filesystem::path temp_dir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("fuzzyrl_controller_" + name + "_" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::filesystem::path temp_dir(const std::string& name) { return test_support::process_temp_dir("controller_" + name); }
 
-// A child process, killed (SIGKILL) in the destructor if it is still running.
-class Child {
- public:
-  Child(std::vector<std::string> args, const std::filesystem::path& stderr_file) : stderr_file_(stderr_file) {
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 2, stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~Child() {
-    if (pid_ > 0 && !exited_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  bool started() const { return pid_ > 0; }
-  void signal(int sig) const { kill(pid_, sig); }
-  // Exit code, or -1 if it did not exit within `timeout` (or died by a signal: -2).
-  int wait(milliseconds timeout) {
-    const auto until = Clock::now() + timeout;
-    while (Clock::now() < until) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
-      }
-      std::this_thread::sleep_for(milliseconds(10));
-    }
-    return -1;
-  }
-  std::string stderr_text() const {
-    std::ifstream in(stderr_file_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-
- private:
-  pid_t pid_ = -1;
-  bool exited_ = false;
-  std::filesystem::path stderr_file_;
-};
-
-bool wait_until(const std::function<bool()>& done, milliseconds timeout) {
-  const auto until = Clock::now() + timeout;
-  while (Clock::now() < until) {
-    if (done()) return true;
-    std::this_thread::sleep_for(milliseconds(2));
-  }
-  return done();
-}
+using Child = test_support::ChildProcess;
+using test_support::wait_until;
 
 // The test's side of the DDS contract.
 struct TestPeer {

@@ -142,7 +142,9 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
   for (const auto& r : report["shadow"]["runs"]) {
     const bool passed = r["verdict"] == "passed";
     const std::string outcome = r["outcome"].get<std::string>();
-    if (!passed) EXPECT_EQ(outcome.rfind("shadow failed", 0), 0u) << r.dump();
+    if (!passed) {
+      EXPECT_EQ(outcome.rfind("shadow failed", 0), 0u) << r.dump();
+    }
     for (const auto& v : report["versions"]) {
       if (v["version"] == r["version"] && !passed) ADD_FAILURE() << "a failed shadow ran episodes: " << v.dump();
     }

@@ -4,16 +4,15 @@
 // the problem, and the rest of the listing goes on. (The demo's run folder is read back
 // in demo_test.cpp.)
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
+
+#include "tests/support/process.hpp"
 
 namespace {
 
@@ -25,17 +24,9 @@ struct Result {
 };
 
 Result run(const fs::path& root, const std::string& args) {
-  const fs::path out = root.parent_path() / "out.txt";
-  const std::string cmd = "FUZZYRL_RUNS='" + root.string() + "' " + FUZZYRL_CLI + " " + args + " > '" + out.string() +
-                          "' 2> '" + (root.parent_path() / "err.txt").string() + "'";
-  Result r;
-  const int status = std::system(cmd.c_str());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(out);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.out = s.str();
-  return r;
+  const auto r =
+      fuzzyrl::test_support::run_command("FUZZYRL_RUNS='" + root.string() + "' " + FUZZYRL_CLI + " " + args);
+  return {r.exit_code, r.out};
 }
 
 TEST(RunsCli, DefaultRunFoldersGoUnderTheRunsRootAndAreListedWithTheirHeadline) {

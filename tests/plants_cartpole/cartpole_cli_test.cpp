@@ -13,13 +13,18 @@
 #include <vector>
 
 #include "plants/cartpole/cartpole_plant.hpp"
-#include "tests/plants_cartpole/run_command.hpp"
+#include "tests/support/process.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace fuzzyrl::plants {
 namespace {
 
-using testing::run_command;
-using testing::scratch_path;
+using test_support::run_command;
+
+// A per-process scratch folder (ctest runs test processes in parallel).
+std::string scratch_path(const std::string& name) {
+  return (test_support::process_temp_dir("plants_cli") / name).string();
+}
 
 const std::string kCli = FUZZYRL_CLI;
 

@@ -8,14 +8,19 @@
 #include <nlohmann/json.hpp>
 
 #include "plants/dataset/dataset.hpp"
-#include "tests/plants_cartpole/run_command.hpp"
+#include "tests/support/process.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace fuzzyrl::plants {
 namespace {
 
-using testing::run_command;
-using testing::scratch_path;
-using testing::slurp;
+using test_support::run_command;
+using test_support::read_file;
+
+// A per-process scratch folder (ctest runs test processes in parallel).
+std::string scratch_path(const std::string& name) {
+  return (test_support::process_temp_dir("plants_cli") / name).string();
+}
 
 const std::string kCli = FUZZYRL_CLI;
 
@@ -26,7 +31,7 @@ TEST(PlantsDatasetCli, SameSeedSameBytesAndProgressOnStderr) {
   ASSERT_EQ(ra.exit_code, 0) << ra.err;
   const auto rb = run_command(kCli + " dataset" + args + " --threads 1 --out " + b);
   ASSERT_EQ(rb.exit_code, 0) << rb.err;
-  EXPECT_EQ(slurp(a), slurp(b));
+  EXPECT_EQ(read_file(a), read_file(b));
   EXPECT_NE(ra.err.find("dataset cartpole: 100%"), std::string::npos) << ra.err;
   EXPECT_NE(ra.out.find("120 rows"), std::string::npos) << ra.out;
   const Dataset data = read_dataset(a);

@@ -1,57 +1,37 @@
 // `fuzzyrl ib-replay` as a real process: a golden file (setpoint and mode from the
 // manifest), corrupted copies written to a temporary folder, and wrong options.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/process.hpp"
+#include "tests/support/temp_dir.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+namespace test_support = fuzzyrl::test_support;
 
-struct ProcessResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_support::CommandResult;
 
 class PlantsIbCli : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("fuzzyrl_ib_cli_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    temp_ = std::make_unique<test_support::TempDir>(std::string("ib_cli_") + info->name());
+    dir_ = temp_->path();
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override { temp_.reset(); }
 
-  ProcessResult run(const std::string& args) const {
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(FUZZYRL_CLI) + " ib-replay " + args + " 2>" + err.string();
-    ProcessResult r;
-    FILE* pipe = ::popen(cmd.c_str(), "r");
-    if (!pipe) return r;
-    char buf[4096];
-    std::size_t n = 0;
-    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-    const int status = ::pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = slurp(err);
-    return r;
+  CommandResult run(const std::string& args) const {
+    return test_support::run_command(std::string(FUZZYRL_CLI) + " ib-replay " + args);
   }
 
   // A copy of a golden file with line `line_no` (1 = header) passed through `edit`.
@@ -70,6 +50,7 @@ class PlantsIbCli : public ::testing::Test {
     return out_path;
   }
 
+  std::unique_ptr<test_support::TempDir> temp_;
   fs::path dir_;
 };
 

@@ -1,8 +1,5 @@
 // The `fuzzyrl policy` command line, run as a real process: outputs, JSON, exit codes.
-#include <sys/wait.h>
-
 #include <algorithm>
-#include <cstdio>
 #include <sstream>
 #include <filesystem>
 #include <fstream>
@@ -12,30 +9,20 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/process.hpp"
+#include "tests/support/temp_dir.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+namespace test_support = fuzzyrl::test_support;
+using Result = test_support::CommandResult;
+using test_support::read_file;
 
 fs::path work_dir() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("fuzzyrl_policy_cli_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
+  static const fs::path dir = test_support::process_temp_dir("policy_cli");
   return dir;
-}
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 // Removes the work directory when the tests end (a gtest environment rather than a
@@ -49,17 +36,7 @@ class CleanupEnvironment : public testing::Environment {
 };
 testing::Environment* const kCleanup = testing::AddGlobalTestEnvironment(new CleanupEnvironment);
 
-Result run(const std::string& args) {
-  const fs::path out = work_dir() / "stdout.txt";
-  const fs::path err = work_dir() / "stderr.txt";
-  const std::string command = std::string(FUZZYRL_CLI) + " " + args + " > " + out.string() + " 2> " + err.string();
-  const int status = std::system(command.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+Result run(const std::string& args) { return test_support::run_command(std::string(FUZZYRL_CLI) + " " + args); }
 
 std::string policy_file() {
   const std::string path = (work_dir() / "p.json").string();
@@ -122,7 +99,7 @@ TEST(PolicyCli, BadInputsExitTwoNamingTheProblem) {
 // A provenance nesting 100,000 arrays (200 KB) used to overflow the stack (SIGSEGV)
 // where it was dumped: every command that reads the policy now refuses it.
 TEST(PolicyCli, ADeeplyNestedProvenanceIsRefusedNotACrash) {
-  std::string doc = slurp(policy_file());
+  std::string doc = read_file(policy_file());
   const auto end = doc.rfind('}');
   ASSERT_NE(end, std::string::npos);
   doc = doc.substr(0, end) + R"(, "provenance": {"a": )" + std::string(100000, '[') + std::string(100000, ']') + "}}";
@@ -165,7 +142,7 @@ TEST(PolicyCli, ExportWritesFclAndFll) {
   const std::string out = (work_dir() / "p.fll").string();
   const Result fll = run("policy export --format fll --exact-weights " + policy_file() + " --out " + out);
   ASSERT_EQ(fll.exit_code, 0) << fll.err;
-  EXPECT_NE(slurp(out).find(" with "), std::string::npos);
+  EXPECT_NE(read_file(out).find(" with "), std::string::npos);
 }
 
 }  // namespace
@@ -181,7 +158,7 @@ std::string front_file() {
     const Result r = run(std::string("policy random --plant cartpole --seed 4 --rules ") + rules +
                          " --inputs-per-rule 2 --out " + path);
     EXPECT_EQ(r.exit_code, 0) << r.err;
-    const auto policy = nlohmann::json::parse(slurp(path));
+    const auto policy = nlohmann::json::parse(read_file(path));
     const Result shown = run("policy show --json " + path);
     const int c = nlohmann::json::parse(shown.out)["complexity"].get<int>();
     members.push_back({{"complexity", c}, {"model_fitness", -90.0 - std::stoi(rules)}, {"real_fitness", -95.0},
@@ -198,7 +175,7 @@ std::string front_file() {
 
 TEST(PolicyCli, FrontMembersAreReadByComplexity) {
   const std::string front = front_file();
-  const auto members = nlohmann::json::parse(slurp(front))["members"];
+  const auto members = nlohmann::json::parse(read_file(front))["members"];
   const std::string c = std::to_string(members[1]["complexity"].get<int>());
   // Without --member: the members are listed, a usage error (exit 2), not "curve: unknown field".
   const Result list = run("policy show " + front);

@@ -18,22 +18,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/process.hpp"
+#include "tests/support/temp_dir.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = fuzzyrl::test_support::CommandResult;
+using fuzzyrl::test_support::read_file;
 
 class MpiCli : public ::testing::Test {
  protected:
@@ -41,20 +34,12 @@ class MpiCli : public ::testing::Test {
 
   // `env` (VAR=value ...) then mpirun -np `ranks` fuzzyrl `args`, at most `limit_s`.
   static Result run(int ranks, const std::string& args, const std::string& env = "", int limit_s = 120) {
-    const fs::path out = dir() / "stdout.txt";
-    const fs::path err = dir() / "stderr.txt";
-    const std::string cmd = "cd " + dir().string() +
-                            " && env OMPI_MCA_btl=self,vader OMPI_MCA_oob_tcp_if_include=lo "
-                            "OMPI_MCA_btl_vader_single_copy_mechanism=none " + env + " timeout -k 5 " +
-                            std::to_string(limit_s) + " " + FUZZYRL_MPIEXEC + " --allow-run-as-root --oversubscribe -np " +
-                            std::to_string(ranks) + " " + FUZZYRL_CLI + " " + args + " >" + out.string() + " 2>" +
-                            err.string();
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
+    return fuzzyrl::test_support::run_command(
+        "cd " + dir().string() +
+        " && env OMPI_MCA_btl=self,vader OMPI_MCA_oob_tcp_if_include=lo "
+        "OMPI_MCA_btl_vader_single_copy_mechanism=none " + env + " timeout -k 5 " + std::to_string(limit_s) + " " +
+        FUZZYRL_MPIEXEC + " --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) + " " + FUZZYRL_CLI +
+        " " + args);
   }
 
   static void SetUpTestSuite() {
@@ -94,10 +79,10 @@ class MpiCli : public ::testing::Test {
   }
 
   static void expect_same_file(const std::string& rel) {
-    const std::string one = slurp(dir() / "run1" / rel);
+    const std::string one = read_file(dir() / "run1" / rel);
     ASSERT_FALSE(one.empty()) << rel;
-    EXPECT_EQ(one, slurp(dir() / "run2" / rel)) << rel << ": 1 rank against 2";
-    EXPECT_EQ(one, slurp(dir() / "run3" / rel)) << rel << ": 1 rank against 3";
+    EXPECT_EQ(one, read_file(dir() / "run2" / rel)) << rel << ": 1 rank against 2";
+    EXPECT_EQ(one, read_file(dir() / "run3" / rel)) << rel << ": 1 rank against 3";
   }
 
   static void expect_rank_figures(const std::vector<nlohmann::json>& s) {
@@ -201,7 +186,7 @@ TEST_F(MpiCli, PaperWritesTheSameSearchesAndReportOnOneTwoAndThreeRanks) {
   }
   for (int n = 1; n <= 3; ++n) {
     const auto summary =
-        nlohmann::json::parse(slurp(dir() / ("run" + std::to_string(n)) / "paper/fpsrl/rules2/run1.summary.json"));
+        nlohmann::json::parse(read_file(dir() / ("run" + std::to_string(n)) / "paper/fpsrl/rules2/run1.summary.json"));
     EXPECT_EQ(summary["ranks"], n);
   }
 }

@@ -1,33 +1,20 @@
 // `fuzzyrl bench fitness --json` as a real process: which engine runs which model, the
 // figures it reports, and its refusals. (What the figures are is measured, not tested.)
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/process.hpp"
+
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-};
+namespace test_support = fuzzyrl::test_support;
+using Result = test_support::CommandResult;
 
 Result run(const std::string& args) {
-  const std::string cmd = std::string(FUZZYRL_CLI) + " bench fitness " + args + " 2>/dev/null";
-  Result r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return test_support::run_command(std::string(FUZZYRL_CLI) + " bench fitness " + args);
 }
 
 TEST(BenchFitnessCli, ReportsEveryFigureForEachEngine) {

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/temp_dir.hpp"
 #include "tests/trainer_model/cli_process.hpp"
 
 namespace {
@@ -64,8 +65,7 @@ TEST_F(IbModelCli, TrainEvalAndEvaluateOnTinyData) {
   // Bad input is refused with a message naming the problem.
   {
     std::ofstream cut(path("cut.json"));
-    std::ifstream in(model);
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string text = fuzzyrl::test_support::read_file(model);
     cut << text.substr(0, text.size() / 2);
   }
   r = run("model eval --model " + path("cut.json") + " --data " + csv + " --json");

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/temp_dir.hpp"
 #include "tests/trainer_model/cli_process.hpp"
 
 namespace fuzzyrl::testing {
@@ -22,14 +23,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_support::read_file;
 
-nlohmann::json read_json(const fs::path& path) { return nlohmann::json::parse(slurp(path)); }
+nlohmann::json read_json(const fs::path& path) { return nlohmann::json::parse(read_file(path)); }
 
 class PaperCli : public CliProcessTest {
  protected:
@@ -78,7 +74,7 @@ TEST_F(PaperCli, CartpoleRunsEndToEndWithTheSearchesOwnFigures) {
   EXPECT_EQ(report["fgprl"]["best_at_or_below"]["model_penalty"]["median"].get<double>(), best);
   EXPECT_FALSE(report["fgprl"]["median_front"].empty());
   EXPECT_EQ(report["paper"]["fpsrl"]["model_penalty"], 47.05);
-  const std::string table = slurp(out / "table.md");
+  const std::string table = read_file(out / "table.md");
   EXPECT_NE(table.find("| FPSRL | 2 rules | 63 | 1 |"), std::string::npos) << table;
   EXPECT_NE(table.find("48.88"), std::string::npos) << table;
 
@@ -89,7 +85,7 @@ TEST_F(PaperCli, CartpoleRunsEndToEndWithTheSearchesOwnFigures) {
                                path("direct.json") + " --json");
   ASSERT_EQ(direct.exit_code, 0) << direct.err;
   EXPECT_EQ(nlohmann::json::parse(direct.out)["model_fitness"], summary["model_fitness"]);
-  EXPECT_EQ(slurp(path("direct.json")), slurp(out / "fpsrl/rules2/run1.json"));
+  EXPECT_EQ(read_file(path("direct.json")), read_file(out / "fpsrl/rules2/run1.json"));
 
   // `runs list` shows it as a paper run.
   const CliResult listed = run("runs list " + dir_.string() + " --json");
@@ -100,7 +96,7 @@ TEST_F(PaperCli, CartpoleRunsEndToEndWithTheSearchesOwnFigures) {
 TEST_F(PaperCli, ResumingKeepsFinishedSearchesAndRedoesAnUnfinishedOne) {
   const fs::path out = dir_ / "cp";
   ASSERT_EQ(run(cartpole_args(1) + " --out " + out.string()).exit_code, 0);
-  const std::string kept = slurp(out / "fpsrl/rules2/run1.summary.json");
+  const std::string kept = read_file(out / "fpsrl/rules2/run1.summary.json");
   struct stat before {};
   ASSERT_EQ(::stat((out / "fpsrl/rules2/run1.summary.json").c_str(), &before), 0);
   // As if killed while FGPRL's run 1 was writing its summary.
@@ -113,7 +109,7 @@ TEST_F(PaperCli, ResumingKeepsFinishedSearchesAndRedoesAnUnfinishedOne) {
   EXPECT_EQ(report["searches_done"], 4);
   EXPECT_NE(r.err.find("1 already done"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("continuing"), std::string::npos) << r.err;
-  EXPECT_EQ(slurp(out / "fpsrl/rules2/run1.summary.json"), kept);
+  EXPECT_EQ(read_file(out / "fpsrl/rules2/run1.summary.json"), kept);
   struct stat after {};
   ASSERT_EQ(::stat((out / "fpsrl/rules2/run1.summary.json").c_str(), &after), 0);
   EXPECT_EQ(before.st_mtim.tv_nsec, after.st_mtim.tv_nsec);
