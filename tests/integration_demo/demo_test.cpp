@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -178,10 +179,11 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
 
 // `fuzzyrl demo --plant ib --quick`: the IB demo generates a batch data set, the trainer
 // runs FGPRL on it and hot-swaps into the controller running the real IB plant node.
-// Its live returns are reported, not asserted better: the live episodes all run at
-// setpoint 50, where the hold is hard to beat, and a few noisy episodes decide nothing
+// The trainer's fitness starts where the live episodes start (the benchmark's reset at
+// the live setpoint 50). Its live returns are reported beside the hold's with their
+// spread, not asserted better: at the quick budget a few episodes decide nothing
 // (docs/notes/node.md). The report also scores the final policy and the hold on the
-// real IB from the test trajectories' reset states.
+// real IB from 50 live test starts.
 TEST(IntegrationDemo, IbQuickDemoSwapsAnFgprlPolicyLive) {
   const fs::path dir = fs::temp_directory_path() / ("fuzzyrl_demo_ib_test_" + std::to_string(::getpid()));
   const DemoRun run = run_demo(dir, 211, "--plant ib --quick");
@@ -207,11 +209,28 @@ TEST(IntegrationDemo, IbQuickDemoSwapsAnFgprlPolicyLive) {
   const auto p = nlohmann::json::parse(slurp(prov));
   EXPECT_EQ(p["outcome"], "live");
   EXPECT_EQ(p["method"], "fgprl");
+  EXPECT_EQ(p["fitness"]["ib_starts"], "live");
+  EXPECT_EQ(p["fitness"]["ib_setpoint"].get<double>(), 50.0);
+  // The live comparison: the hold's and the final version's episodes, with spread.
+  const auto& live = report["live_vs_hold"];
+  ASSERT_TRUE(live.is_object()) << report.dump(2);
+  EXPECT_EQ(live["final"]["version"].get<std::uint64_t>(), final_version);
+  EXPECT_EQ(live["hold"]["version"].get<std::uint64_t>(), 0U);
+  for (const char* side : {"hold", "final"}) {
+    EXPECT_GE(live[side]["episodes"].get<int>(), 1) << side;
+    EXPECT_LT(live[side]["mean_return"].get<double>(), 0.0) << side;
+  }
+  ASSERT_TRUE(live["gain_percent"].is_number()) << live.dump();
+  const double hold = live["hold"]["mean_return"].get<double>(), fin = live["final"]["mean_return"].get<double>();
+  EXPECT_NEAR(live["gain_percent"].get<double>(), 100.0 * (fin - hold) / std::fabs(hold), 1e-9);
+  EXPECT_EQ(live["met"].get<bool>(), live["gain_percent"].get<double>() >= 5.0 && live["hold"]["episodes"].get<int>() >= 10 &&
+                                          live["final"]["episodes"].get<int>() >= 10);
   EXPECT_TRUE(fs::exists(dir / "run" / "ib_data.csv"));
   const auto& real = report["final_real_test"];
   ASSERT_TRUE(real.is_object() && real.contains("return")) << report.dump(2);
-  EXPECT_EQ(real["start"], "reset");
-  EXPECT_EQ(real["states"].get<int>(), 20);
+  EXPECT_EQ(real["start"], "live");
+  EXPECT_EQ(real["setpoint"].get<double>(), 50.0);
+  EXPECT_EQ(real["states"].get<int>(), 50);
   EXPECT_LT(real["return"].get<double>(), 0.0) << real.dump();
   EXPECT_LT(real["hold_return"].get<double>(), 0.0) << real.dump();
   EXPECT_NE(real["return"].get<double>(), real["hold_return"].get<double>()) << real.dump();

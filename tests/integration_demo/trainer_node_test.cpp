@@ -189,6 +189,29 @@ TEST_F(TrainerNodeOffline, FgprlOnIbFromResetStarts) {
   }
 }
 
+// Live starts at the live setpoint with the undiscounted return (the IB demo's fitness):
+// the published provenance says so, and more start states than the data set has
+// trajectories are fine (they are the plant's own resets).
+TEST_F(TrainerNodeOffline, FgprlOnIbFromLiveStartsUndiscounted) {
+  auto c = tiny("ib", make_data("ib", 2, 40));
+  c.horizon = 10;
+  c.n_states = 6;
+  c.ib_starts = "live";
+  c.ib_setpoint = 60;
+  c.gamma = 1;
+  const nlohmann::json summary = run_trainer(c, {});
+  check_run(c, summary);
+  const auto version = summary["published"].back()["version"].get<std::uint64_t>();
+  const auto prov = read_json(fs::path(c.run_dir) / "policies" / ("v" + std::to_string(version) + ".provenance.json"));
+  EXPECT_EQ(prov["fitness"]["ib_starts"], "live");
+  EXPECT_EQ(prov["fitness"]["ib_setpoint"].get<double>(), 60.0);
+  EXPECT_EQ(prov["fitness"]["gamma"].get<double>(), 1.0);
+  EXPECT_EQ(prov["model_states"]["ib_setpoint"].get<double>(), 60.0);
+  c.ib_setpoint = 120;
+  c.run_dir = (dir_ / "run2").string();
+  EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
+}
+
 // Pruning below the personal bests (the default) stops rollouts early and changes
 // nothing the search finds: the same published versions with the same fitness.
 TEST_F(TrainerNodeOffline, FpsrlPrunesWithoutChangingWhatItFinds) {

@@ -300,6 +300,69 @@ TEST(Fitness, IbResetStartsAreTrajectoryBeginnings) {
   EXPECT_THROW(ib_start_rows(d, 2, 3, false, "resets"), std::invalid_argument);
 }
 
+// "live" IB starts: the benchmark's own reset at the live setpoint, no data set. Every
+// lag of a start's window is its first observation (as the controller pads a new
+// episode); train and test are different draws; the full state the real engine
+// restarts from reads back unchanged.
+TEST(Fitness, IbLiveStartsAreThePlantsResetsAtTheSetpoint) {
+  const IbLiveStarts tr = ib_live_starts(50, 4, 3, false);
+  const IbLiveStarts te = ib_live_starts(50, 4, 3, true);
+  ASSERT_EQ(tr.windows.size(), 4U * 180);
+  ASSERT_EQ(tr.seeds.size(), 4U);
+  const auto plant = plants::make_plant("ib");
+  ASSERT_EQ(tr.full_size, plant->full_state_size());
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double* w = &tr.windows[i * 180];
+    EXPECT_EQ(w[0], 50.0);  // v
+    EXPECT_EQ(w[1], 50.0);  // g
+    EXPECT_EQ(w[2], 50.0);  // h
+    EXPECT_EQ(w[3], 50.0);  // p
+    for (std::size_t k = 1; k < 30; ++k) {
+      for (std::size_t j = 0; j < 6; ++j) ASSERT_EQ(w[6 * k + j], w[j]) << "start " << i << " lag " << k;
+    }
+    EXPECT_EQ(std::count(te.seeds.begin(), te.seeds.end(), tr.seeds[i]), 0) << "seed of start " << i << " is in both sets";
+    // The reset's observation, from the plant reset with the start's seed.
+    auto state = plant->make_state();
+    plant->reset(*state, tr.seeds[i]);
+    std::vector<double> obs(6);
+    plant->observe(*state, obs);
+    for (std::size_t j = 0; j < 6; ++j) EXPECT_EQ(w[j], obs[j]) << "start " << i << " variable " << j;
+  }
+  EXPECT_EQ(ib_live_starts(30, 1, 3, false).windows[3], 30.0);  // p: the setpoint asked for
+  EXPECT_EQ(ib_live_starts(50, 4, 3, false).windows, tr.windows);  // seeded
+
+  // Both engines take them without a data set; a bad kind or setpoint is refused.
+  FitnessSetup setup;
+  setup.plant = "ib";
+  setup.ib_starts = "live";
+  setup.n_states = 3;
+  setup.horizon = 1;
+  setup.gamma = 1;
+  setup.threads = 1;
+  const auto pols = random_policies(policy::ib_spec(), 2);
+  auto model_engine = make_model_fitness_engine(setup, random_model("ib"));
+  for (const FitnessResult& r : run(*model_engine, pols)) EXPECT_TRUE(std::isfinite(r.fitness));
+  setup.real = true;
+  setup.states = "test";
+  auto real_engine = make_fitness_engine(setup);
+  for (const FitnessResult& r : run(*real_engine, pols)) EXPECT_TRUE(std::isfinite(r.fitness));
+  // The full state is a restart point: set and read back, it is unchanged.
+  const IbLiveStarts starts = ib_live_starts(50, 3, 1, true);
+  for (std::size_t i = 0; i < 3; ++i) {
+    auto state = plant->make_state();
+    const std::span<const double> full(&starts.full[i * starts.full_size], starts.full_size);
+    plant->set_full_state(*state, full, 99);
+    std::vector<double> back(starts.full_size);
+    plant->get_full_state(*state, back);
+    EXPECT_EQ(back, std::vector<double>(full.begin(), full.end())) << "start " << i;
+  }
+  setup.ib_starts = "lives";
+  EXPECT_THROW(make_fitness_engine(setup), std::invalid_argument);
+  setup.ib_starts = "live";
+  setup.ib_setpoint = 120;
+  EXPECT_THROW(make_fitness_engine(setup), std::invalid_argument);
+}
+
 // Floors (FitnessEngine::evaluate): a policy is stopped only when it certainly cannot
 // beat its floor, and every policy that is not stopped gets exactly its full F. Run on
 // a model whose support absorbs rollouts, with the failure penalty and goal shaping

@@ -62,6 +62,24 @@ TEST_F(IbModelCli, TrainEvalAndEvaluateOnTinyData) {
     EXPECT_LT(e["fitness"].get<double>(), 0.0);  // IB rewards are -c - 3f < 0
   }
 
+  // Live starts (the benchmark's reset at a setpoint) need no data set, and the
+  // figure names them with their setpoint.
+  for (const std::string& mode : {"--model " + model, std::string("--real")}) {
+    r = run("evaluate --plant ib --policy " + policy + " " + mode +
+            " --ib-starts live --ib-setpoint 70 --n-states 3 --horizon 5 --threads 1 --json");
+    ASSERT_EQ(r.exit_code, 0) << mode << ": " << r.err;
+    const nlohmann::json e = nlohmann::json::parse(r.out);
+    EXPECT_EQ(e["state_set"]["ib_starts"], "live") << mode;
+    EXPECT_EQ(e["state_set"]["ib_setpoint"].get<double>(), 70.0) << mode;
+    EXPECT_LT(e["fitness"].get<double>(), 0.0) << mode;
+  }
+  r = run("evaluate --plant ib --policy " + policy + " --real --n-states 3 --json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--ib-starts live"), std::string::npos) << r.err;  // without --data: says what else works
+  r = run("evaluate --plant ib --policy " + policy + " --real --ib-starts live --ib-setpoint 101 --json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--ib-setpoint"), std::string::npos) << r.err;
+
   // Bad input is refused with a message naming the problem.
   {
     std::ofstream cut(path("cut.json"));

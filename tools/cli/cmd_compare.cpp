@@ -148,6 +148,9 @@ policy::Policy load_policy(const std::string& path) {
 // Where each IB start state comes from in the data set (row, its trajectory and step,
 // the setpoint p), in the engine's order (ib_start_rows, as make_fitness_engine uses).
 std::vector<std::vector<double>> ib_starts_of(const trainer::FitnessSetup& setup) {
+  if (setup.ib_starts == "live") {  // the benchmark's own resets: no row, step 0
+    return std::vector<std::vector<double>>(static_cast<std::size_t>(setup.n_states), {-1.0, -1.0, 0.0, setup.ib_setpoint});
+  }
   const plants::Dataset& data = *setup.data;
   const std::vector<std::size_t> rows =
       trainer::ib_start_rows(data, setup.n_states, setup.seed, setup.states == "test", setup.ib_starts);
@@ -263,7 +266,9 @@ void run(Options o) {
   const policy::PlantSpec* spec = policy::find_plant_spec(o.setup.plant);
   if (spec == nullptr) throw UserError(o.policy_a + ": plant '" + o.setup.plant + "' is neither cartpole nor ib");
   const bool cart = o.setup.plant == "cartpole";
-  if (!cart && o.setup.data_path.empty()) throw UserError("--data: the IB draws its start states from a data set");
+  if (!cart && o.setup.data_path.empty() && o.setup.ib_starts != "live") {
+    throw UserError("--data: the IB draws its start states from a data set (or give --ib-starts live)");
+  }
   policy::CompiledPolicy compiled_a, compiled_b;
   try {
     compiled_a = policy::CompiledPolicy::compile(pol_a, *spec);
@@ -288,7 +293,7 @@ void run(Options o) {
   trainer::ResolvedSetup res;
   std::vector<std::vector<double>> starts;
   try {
-    if (!cart) o.setup.data = std::make_shared<const plants::Dataset>(plants::read_dataset(o.setup.data_path));
+    if (!cart && (o.setup.ib_starts != "live" || !o.setup.data_path.empty())) o.setup.data = std::make_shared<const plants::Dataset>(plants::read_dataset(o.setup.data_path));
     res = trainer::resolve(o.setup);
     engine = trainer::make_fitness_engine(o.setup);
     if (cart) {

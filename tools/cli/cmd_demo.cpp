@@ -93,11 +93,13 @@ struct DemoOptions {
   int aggregate_every = 2;
   int states = 0;  // model-fitness start states of the trainer (0: the plan's)
   int horizon = 0;  // model-fitness rollout steps of the trainer (0: the plan's)
-  // IB: the trainer's model-fitness start rows. Every live episode starts from the
-  // benchmark's reset state, so the fitness starts there too: from the paper's window
-  // starts the learned policies beat the hold on those states and lose to it from the
-  // reset state (docs/notes/node.md).
-  std::string ib_starts = "reset";
+  // IB: the trainer's model-fitness start states. Every live episode starts from the
+  // benchmark's reset state at the live setpoint, so the fitness starts there too
+  // ("live"): from the paper's window starts the learned policies beat the hold on
+  // those states and lose to it live, and from the data's reset rows (the paper's ten
+  // setpoints) they beat it offline and only draw with it live at setpoint 50
+  // (docs/notes/node.md).
+  std::string ib_starts = "live";
   int until_live_success = -1;  // cart-pole: -1 the plan's (full 5, quick 2), 0 off
   double failure_penalty = -1;  // cart-pole: -1 the plan's
   double goal_shaping = -1;     // cart-pole: -1 the plan's
@@ -160,6 +162,16 @@ struct DemoPlan {
   int data_per_setpoint = 10, data_steps = 1000;
 };
 
+// The live IB plant's setpoint p: the plant node runs at it, and the trainer's "live"
+// fitness starts score there.
+constexpr double kIbLiveSetpoint = 50;
+// What the IB demo shows live: the last deployed version's mean return at least this
+// many percent above the hold's, each over at least this many live episodes.
+constexpr double kIbLiveGainTarget = 5;
+constexpr int kIbLiveMinEpisodes = 10;
+// The final policy's offline check on the real IB: this many live starts (test seeds).
+constexpr int kIbRealTestStates = 50;
+
 // The IB plan: FGPRL on a generated batch data set (the paper's 10 setpoints), the plant
 // node stepping the benchmark every 20 ms of wall time (its nominal step is 1 s, a
 // number with no physics behind it), 100-step episodes as the paper's horizon.
@@ -169,23 +181,26 @@ DemoPlan ib_plan(bool quick) {
   p.until_live_success = 0;  // the IB has no goal to hold (or to end in)
   p.failure_penalty = 0;
   p.episode_steps = 100;
-  p.states = 50;
+  // The live starts differ only in the reset's noise (c and f within a few units), so
+  // the model's rollouts from them nearly agree: from 10 of them FGPRL found the same
+  // policies as from 50, five times faster (docs/notes/node.md).
+  p.states = 10;
   p.horizon = 100;
   // About 30 s of search on two cores (docs/notes/node.md).
   p.population = 80;
   p.generations = 10;
   p.rounds = 6;
   p.search_s = 300;
-  p.watch_episodes = 5;
+  p.watch_episodes = kIbLiveMinEpisodes;
   p.deadline_s = 570;
   if (quick) {
-    // 40 trajectories: the reset start states of 2 x 20 disjoint train and test sets.
+    // 40 trajectories of 300 steps (--ib-starts reset draws 2 x 10 disjoint train and
+    // test rows from them).
     p.data_per_setpoint = 4;
     p.data_steps = 300;
     p.population = 20;
     p.generations = 4;
     p.rounds = 2;
-    p.states = 20;
     p.search_s = 60;
     p.watch_episodes = 3;
     p.deadline_s = 240;
@@ -223,9 +238,10 @@ DemoPlan plan_for(const std::string& plant, bool quick) {
 
 // The final policy on the real plant from the fitness's test start states: a figure
 // that does not hang on which few start states the live episodes drew. Cart-pole: the
-// paper's test protocol (100 states, T = 500, gamma 0.994). IB: the reset state of the
-// data's test trajectories, summed undiscounted over the episode as the live return,
-// beside the hold (zero deltas) on the same states. Null where it cannot be computed.
+// paper's test protocol (100 states, T = 500, gamma 0.994). IB: the benchmark's reset
+// at the live setpoint (the test seeds), summed undiscounted over the episode as the
+// live return, beside the hold (zero deltas) on the same states. Null where it cannot
+// be computed.
 nlohmann::json real_test_figures(const DemoPlan& plan, bool ib, const fs::path& trainer_dir, std::uint64_t version) {
   const fs::path file = trainer_dir / "policies" / ("v" + std::to_string(version) + ".json");
   if (version == 0 || !fs::exists(file)) return nullptr;
@@ -236,8 +252,9 @@ nlohmann::json real_test_figures(const DemoPlan& plan, bool ib, const fs::path& 
     if (ib) {
       setup.plant = "ib";
       setup.data_path = (trainer_dir / "data.csv").string();
-      setup.ib_starts = "reset";
-      setup.n_states = plan.states;
+      setup.ib_starts = "live";
+      setup.ib_setpoint = kIbLiveSetpoint;
+      setup.n_states = kIbRealTestStates;
       setup.horizon = plan.episode_steps;
       setup.gamma = 1.0;
     } else {
@@ -264,7 +281,8 @@ nlohmann::json real_test_figures(const DemoPlan& plan, bool ib, const fs::path& 
     nlohmann::json j{{"version", version}, {"states", r.n_states}, {"horizon", r.horizon}, {"gamma", r.gamma},
                      {"penalty", -out[0].fitness}};
     if (ib) {
-      j["start"] = "reset";
+      j["start"] = "live";  // the benchmark's reset at the live setpoint
+      j["setpoint"] = kIbLiveSetpoint;
       j["return"] = out[0].fitness;
       j["hold_return"] = out[1].fitness;
     } else {
@@ -517,13 +535,13 @@ void run_demo(const DemoOptions& o) {
                            {controller_exe.string(), "--config", config.string(), "--domain", dom, "--seconds",
                             std::to_string(static_cast<int>(plan.deadline_s + 40))},
                            run / "controller.out", run / "controller.log"));
-  children.push_back(spawn("demo", "plant",
-                           {self_exe.string(), "plant", "run", "--plant", o.plant, "--mode", "realtime", "--steps",
-                            std::to_string(plan.episode_steps), "--episodes", "1000000", "--duration",
-                            std::to_string(plant_duration), "--period", std::to_string(period), "--seed",
-                            std::to_string(o.seed), "--record", (run / "plant_record.csv").string(), "--domain", dom,
-                            "--discovery-timeout", "30", "--json"},
-                           run / "plant.json", run / "plant.log"));
+  std::vector<std::string> plant_args{self_exe.string(), "plant", "run", "--plant", o.plant, "--mode", "realtime", "--steps",
+                                      std::to_string(plan.episode_steps), "--episodes", "1000000", "--duration",
+                                      std::to_string(plant_duration), "--period", std::to_string(period), "--seed",
+                                      std::to_string(o.seed), "--record", (run / "plant_record.csv").string(), "--domain", dom,
+                                      "--discovery-timeout", "30", "--json"};
+  if (ib) plant_args.insert(plant_args.end(), {"--setpoint", std::to_string(kIbLiveSetpoint)});
+  children.push_back(spawn("demo", "plant", plant_args, run / "plant.json", run / "plant.log"));
   std::vector<std::string> targs{self_exe.string(), "trainer", "run", "--plant", o.plant, "--method", plan.method,
                                  "--run-dir", (run / "trainer").string(), "--domain", dom, "--seed", std::to_string(o.seed),
                                  "--rounds", std::to_string(plan.rounds), "--states", std::to_string(plan.states),
@@ -531,7 +549,8 @@ void run_demo(const DemoOptions& o) {
                                  "--discovery-timeout", "30", "--json"};
   if (ib) {
     targs.insert(targs.end(), {"--data", ib_data.string(), "--population", std::to_string(plan.population),
-                               "--generations", std::to_string(plan.generations), "--ib-starts", o.ib_starts});
+                               "--generations", std::to_string(plan.generations), "--ib-starts", o.ib_starts,
+                               "--ib-setpoint", std::to_string(kIbLiveSetpoint)});
   } else {
     targs.insert(targs.end(), {"--record", std::to_string(plan.record_s), "--rules", std::to_string(plan.rules),
                                "--particles", std::to_string(plan.particles), "--iterations",
@@ -688,10 +707,13 @@ void run_demo(const DemoOptions& o) {
       succ += e->success(plan.episode_steps) ? 1 : 0;
     }
     const double n = static_cast<double>(eps.size());
+    double sq = 0;  // the spread over episodes: sample standard deviation
+    for (const auto* e : eps) sq += (e->penalty - pen / n) * (e->penalty - pen / n);
     const nlohmann::json none(nullptr);
     return nlohmann::json{{"version", v}, {"episodes", eps.size()},
                           {"mean_penalty", eps.empty() ? none : nlohmann::json(pen / n)},
                           {"mean_return", eps.empty() ? none : nlohmann::json(-pen / n)},
+                          {"sd_return", eps.size() < 2 ? none : nlohmann::json(std::sqrt(sq / (n - 1)))},
                           {"success_rate", eps.empty() || ib ? none : nlohmann::json(succ / n)}};
   };
   for (const auto& [v, eps] : by_version) {
@@ -752,6 +774,21 @@ void run_demo(const DemoOptions& o) {
     report["method"] = plan.method;
     report["hold_return"] = by_version.count(0) ? stats(0)["mean_return"] : nlohmann::json(nullptr);
     report["final_return"] = final_version ? stats(final_version)["mean_return"] : nlohmann::json(nullptr);
+    // The live test: the last deployed version against the hold, each over its own
+    // live episodes of this run (from the reset state at the live setpoint).
+    nlohmann::json live{{"target_percent", kIbLiveGainTarget}, {"min_episodes", kIbLiveMinEpisodes},
+                        {"hold", stats(0)}, {"final", final_version ? stats(final_version) : nlohmann::json(nullptr)},
+                        {"gain_percent", nullptr}, {"met", false}};
+    const nlohmann::json& h = live["hold"];
+    const nlohmann::json& f = live["final"];
+    if (final_version && !h["mean_return"].is_null() && !f["mean_return"].is_null()) {
+      const double hold_return = h["mean_return"].get<double>(), final_return = f["mean_return"].get<double>();
+      const double gain = 100.0 * (final_return - hold_return) / std::fabs(hold_return);
+      live["gain_percent"] = gain;
+      live["met"] = gain >= kIbLiveGainTarget && h["episodes"].get<int>() >= kIbLiveMinEpisodes &&
+                    f["episodes"].get<int>() >= kIbLiveMinEpisodes;
+    }
+    report["live_vs_hold"] = live;
   }
   // Offline, seconds at most: the final policy on the real plant from the test states.
   report["final_real_test"] = final_version && final_version != explore_version
@@ -851,6 +888,18 @@ void run_demo(const DemoOptions& o) {
        << g["extra_rounds"].dump() << " rounds beyond the planned " << plan.rounds
        << (g.value("met_after_search_time", false) ? "; the streak ended after the search time" : "") << ")\n";
   }
+  if (const nlohmann::json& l = report.contains("live_vs_hold") ? report["live_vs_hold"] : nlohmann::json(nullptr);
+      l.is_object() && l["gain_percent"].is_number()) {
+    auto side = [](const nlohmann::json& x) {
+      return fixed(x["mean_return"].get<double>(), 1) + " +- " +
+             (x["sd_return"].is_number() ? fixed(x["sd_return"].get<double>(), 1) : std::string("-")) + " over " +
+             x["episodes"].dump() + " episodes";
+    };
+    md << "Live, final v" << l["final"]["version"] << " against the hold: " << side(l["final"]) << " against "
+       << side(l["hold"]) << ", " << fixed(l["gain_percent"].get<double>(), 1) << " % better (target "
+       << fixed(kIbLiveGainTarget, 0) << " % over at least " << kIbLiveMinEpisodes << " episodes each: "
+       << (l["met"].get<bool>() ? "met" : "NOT met") << ")\n";
+  }
   if (const nlohmann::json& a = report["final_after_search"]; a.is_object() && !ib) {
     md << "After the search: v" << a["version"] << " ran " << a["episodes"] << " more episodes, mean penalty "
        << fixed(a["mean_penalty"].get<double>(), 1) << ", swung up and held in " << fixed(100.0 * a["success_rate"].get<double>(), 0)
@@ -859,7 +908,8 @@ void run_demo(const DemoOptions& o) {
   if (const nlohmann::json& t = report["final_real_test"]; t.is_object() && t.contains("penalty")) {
     md << "Final policy v" << t["version"] << " on the real plant from " << t["states"] << " test start states: ";
     if (ib) {
-      md << "return " << fixed(t["return"].get<double>(), 1) << " over " << t["horizon"] << " steps from the reset state (hold "
+      md << "return " << fixed(t["return"].get<double>(), 1) << " over " << t["horizon"]
+         << " steps from the reset state at setpoint " << fixed(kIbLiveSetpoint, 0) << " (hold "
          << fixed(t["hold_return"].get<double>(), 1) << ")\n";
     } else {
       md << "penalty " << fixed(t["penalty"].get<double>(), 1) << " (T = " << t["horizon"] << ", gamma "
@@ -914,10 +964,11 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0, 10000));
   cmd->add_option("--ib-starts", o->ib_starts,
-                  "IB: the trainer's fitness start states: window (the paper's), reset (the benchmark's reset state, "
-                  "where every live episode starts) or mixed (half each)")
+                  "IB: the trainer's fitness start states: live (the benchmark's own reset at the live setpoint 50, "
+                  "where every live episode starts), window (the paper's), reset (the data's reset rows, the paper's "
+                  "ten setpoints) or mixed (half window, half reset)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"window", "reset", "mixed"}));
+      ->check(CLI::IsMember({"live", "window", "reset", "mixed"}));
   cmd->add_flag("--shadow,!--no-shadow", o->shadow,
                 "each learned version runs in the controller's shadow slot (never acting) and is promoted only when "
                 "it passes the shadow criteria")

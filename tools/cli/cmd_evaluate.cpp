@@ -55,7 +55,9 @@ void run(Options o) {
   if (spec == nullptr) throw UserError("--plant: '" + o.setup.plant + "' is neither cartpole nor ib");
   if (o.setup.real == !o.setup.model_path.empty()) throw UserError("give exactly one of --model MODEL.json and --real");
   if (o.setup.states != "train" && o.setup.states != "test") throw UserError("--states: '" + o.setup.states + "' is neither train nor test");
-  if (o.setup.plant == "ib" && o.setup.data_path.empty()) throw UserError("--data: the IB draws its start states from a data set");
+  if (o.setup.plant == "ib" && o.setup.data_path.empty() && o.setup.ib_starts != "live") {
+    throw UserError("--data: the IB draws its start states from a data set (or give --ib-starts live)");
+  }
   policy::CompiledPolicy compiled;
   try {
     const policy::Policy pol = policy::read_policy_file(o.policy);

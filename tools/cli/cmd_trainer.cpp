@@ -84,9 +84,18 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
   cmd->add_option("--search-seconds", c.search_seconds, "wall-time bound of the search (0: none)")->capture_default_str();
   cmd->add_option("--states", c.n_states, "start states of the model fitness")->capture_default_str();
   cmd->add_option("--horizon", c.horizon, "rollout horizon of the model fitness (0: paper's)")->capture_default_str();
+  cmd->add_option("--gamma", c.gamma,
+                  "discount of the model fitness (0: the paper's, cart-pole 0.994, IB 0.97; 1: the undiscounted return, "
+                  "as a live episode's)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--ib-starts", c.ib_starts,
                   "IB start states of the model fitness: window (the paper's: rows with a full 30-step history), "
-                  "reset (each trajectory's first row, the benchmark's reset state) or mixed (half each)")
+                  "reset (each trajectory's first row, the benchmark's reset state), mixed (half each) or live (the "
+                  "benchmark's own reset at --ib-setpoint, where a live episode starts)")
+      ->capture_default_str();
+  cmd->add_option("--ib-setpoint", c.ib_setpoint, "IB live starts: the live plant's setpoint p")
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   cmd->add_option("--failure-penalty", c.failure_penalty,
                   "cart-pole, beyond the paper: subtracted from the model fitness for every start state whose rollout "

@@ -11,7 +11,10 @@ namespace fuzzyrl::cli {
 inline void add_fitness_setup_options(CLI::App* cmd, trainer::FitnessSetup& setup) {
   cmd->add_option("--data", setup.data_path, "Data set CSV (IB start states)");
   cmd->add_option("--ib-starts", setup.ib_starts,
-                  "IB start rows: window (default, the paper's), reset (each trajectory's first row) or mixed (half each)");
+                  "IB start rows: window (default, the paper's), reset (each trajectory's first row), mixed (half each) "
+                  "or live (the benchmark's own reset at --ib-setpoint, where a live episode starts; no data set needed)");
+  cmd->add_option("--ib-setpoint", setup.ib_setpoint, "IB live starts: the setpoint p (default 50, the live plant's)")
+      ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--horizon", setup.horizon, "Steps T (default: cart-pole 500, IB 100)");
   cmd->add_option("--gamma", setup.gamma, "Discount (default: cart-pole 0.994, IB 0.97)");
   cmd->add_option("--n-states", setup.n_states, "Number of start states (default 100)");

@@ -44,6 +44,7 @@ void put_setup(ByteWriter& w, const FitnessSetup& s) {
   w.put_string(s.data_path);
   w.put_string(s.states);
   w.put_string(s.ib_starts);
+  w.put(s.ib_setpoint);
   w.put(static_cast<std::int32_t>(s.horizon));
   w.put(s.gamma);
   w.put(static_cast<std::int32_t>(s.n_states));
@@ -59,6 +60,7 @@ FitnessSetup get_setup(ByteReader& r) {
   s.data_path = r.get_string("data_path");
   s.states = r.get_string("states");
   s.ib_starts = r.get_string("ib_starts");
+  s.ib_setpoint = r.get<double>("ib_setpoint");
   s.horizon = r.get<std::int32_t>("horizon");
   s.gamma = r.get<double>("gamma");
   s.n_states = r.get<std::int32_t>("n_states");

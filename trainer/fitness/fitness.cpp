@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "plants/ib/ib_plant.hpp"
 #include "plants/plant.hpp"
 #include "trainer/fitness/thread_pool.hpp"
 
@@ -117,6 +118,13 @@ Starts make_starts(const FitnessSetup& setup, const ResolvedSetup& r, bool need_
     st.model = cartpole_start_states(r.n_states, setup.seed, test);
     st.full = st.model;
     st.full_size = 4;
+    return st;
+  }
+  if (setup.ib_starts == "live") {
+    const IbLiveStarts live = ib_live_starts(setup.ib_setpoint, r.n_states, setup.seed, test);
+    st.model = live.windows;
+    st.full = live.full;
+    st.full_size = live.full_size;
     return st;
   }
   if (setup.data_path.empty() && !setup.data) {
@@ -578,6 +586,10 @@ ResolvedSetup resolve(const FitnessSetup& setup) {
   }
   if (!cart && setup.goal_shaping != 0) throw std::invalid_argument("goal_shaping: only the cart-pole has a pole to raise");
   r.goal_shaping = setup.goal_shaping;
+  if (!cart) check_ib_starts(setup.ib_starts);
+  if (!(setup.ib_setpoint >= 0 && setup.ib_setpoint <= 100)) {
+    throw std::invalid_argument("ib_setpoint must be in [0, 100], got " + std::to_string(setup.ib_setpoint));
+  }
   r.threads = setup.threads > 0 ? setup.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   return r;
 }
@@ -634,11 +646,39 @@ std::vector<std::size_t> pick_disjoint(std::vector<std::size_t> eligible, int n,
 
 }  // namespace
 
+void check_ib_starts(const std::string& starts) {
+  if (starts != "window" && starts != "reset" && starts != "mixed" && starts != "live") {
+    throw std::invalid_argument("ib_starts: '" + starts + "' is not one of window, reset, mixed, live");
+  }
+}
+
+IbLiveStarts ib_live_starts(double setpoint, int n, std::uint64_t seed, bool test) {
+  const std::unique_ptr<plants::Plant> plant = plants::make_ib_plant(plants::IbConfig{setpoint, true});
+  const std::unique_ptr<plants::PlantState> state = plant->make_state();
+  IbLiveStarts out;
+  out.full_size = plant->full_state_size();
+  const auto count = static_cast<std::size_t>(std::max(n, 0));
+  out.windows.resize(count * kIbWindow);
+  out.full.resize(count * out.full_size);
+  out.seeds.resize(count);
+  std::vector<double> obs(plant->observation_names().size());
+  for (std::size_t i = 0; i < count; ++i) {
+    // The train and test sets draw from two streams, as the cart-pole's start states.
+    out.seeds[i] = splitmix(splitmix(seed ^ (test ? 0x6c69766574657374ULL : 0x6c69766574726e00ULL)) ^ splitmix(i + 1));
+    plant->reset(*state, out.seeds[i]);
+    plant->observe(*state, obs);
+    // A new episode's window is its first observation at every lag (the controller's
+    // padding, and ib_window's for a trajectory's first row).
+    for (int k = 0; k < kIbHistory; ++k) std::copy(obs.begin(), obs.end(), &out.windows[i * kIbWindow + static_cast<std::size_t>(k) * kIbObs]);
+    plant->get_full_state(*state, std::span<double>(&out.full[i * out.full_size], out.full_size));
+  }
+  return out;
+}
+
 std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::uint64_t seed, bool test,
                                        const std::string& starts) {
-  if (starts != "window" && starts != "reset" && starts != "mixed") {
-    throw std::invalid_argument("ib_starts: '" + starts + "' is not one of window, reset, mixed");
-  }
+  check_ib_starts(starts);
+  if (starts == "live") throw std::invalid_argument("ib_starts 'live' are the plant's reset states, not data-set rows");
   std::vector<std::size_t> windowed, resets;
   for (const TrajectoryRange& t : trajectories(data)) {
     if (t.end > t.begin) resets.push_back(t.begin);

@@ -62,10 +62,13 @@ struct FitnessSetup {
   std::string states = "train"; // or "test"
   // IB start rows: "window" (the paper's: rows with a full 30-step history), "reset"
   // (the first row of each trajectory: the benchmark's reset state, its window padded
-  // with it exactly as the controller pads a new episode), or "mixed" (half each,
-  // the reset half first). A live episode starts from the reset state, which
-  // "window" never shows the search.
+  // with it exactly as the controller pads a new episode), "mixed" (half each,
+  // the reset half first), or "live" (no data set needed: the benchmark's own reset
+  // at setpoint ib_setpoint, n seeded draws, where a live episode starts). The data's
+  // trajectories cover the paper's ten setpoints; a live plant runs one, and
+  // "window" never shows the search a reset state at all.
   std::string ib_starts = "window";
+  double ib_setpoint = 50;      // IB "live" starts: the live plant's setpoint p
   int horizon = 0;              // 0 => paper default
   double gamma = 0;             // 0 => paper default
   int n_states = 100;
@@ -150,6 +153,20 @@ std::vector<double> cartpole_start_states(int n, std::uint64_t seed, bool test);
 // unknown kind.
 std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::uint64_t seed, bool test,
                                        const std::string& starts = "window");
+
+// Throws std::invalid_argument unless `starts` is window, reset, mixed or live.
+void check_ib_starts(const std::string& starts);
+
+// IB "live" start states: n resets of the benchmark at `setpoint` (Plant::reset with
+// seeds[i], train and test from two streams of `seed`), each as the model's window
+// (its first observation at every lag) and as the full state the real IB restarts from.
+struct IbLiveStarts {
+  std::vector<double> windows;  // n x 180
+  std::vector<double> full;     // n x full_size
+  std::vector<std::uint64_t> seeds;
+  std::size_t full_size = 0;
+};
+IbLiveStarts ib_live_starts(double setpoint, int n, std::uint64_t seed, bool test);
 
 // ---------------------------------------------------------------------------
 // PSO-P: open-loop action sequences on the model, no policy.

@@ -19,6 +19,7 @@ namespace fuzzyrl::trainer {
 inline nlohmann::json state_set_json(const FitnessSetup& setup) {
   nlohmann::json j{{"set", setup.states}, {"count", setup.n_states}, {"seed", setup.seed}};
   if (setup.plant == "ib") j["ib_starts"] = setup.ib_starts;
+  if (setup.plant == "ib" && setup.ib_starts == "live") j["ib_setpoint"] = setup.ib_setpoint;
   return j;
 }
 

@@ -346,9 +346,9 @@ void check_config(const TrainerNodeConfig& c) {
   if (c.fresh_extra_swarm && (c.until_live_success <= 0 || c.method != "fpsrl")) {
     throw std::invalid_argument("fresh_extra_swarm needs method fpsrl and until_live_success (it is the extra rounds' swarm)");
   }
-  if (c.ib_starts != "window" && c.ib_starts != "reset" && c.ib_starts != "mixed") {
-    throw std::invalid_argument("ib_starts: '" + c.ib_starts + "' is not one of window, reset, mixed");
-  }
+  check_ib_starts(c.ib_starts);
+  if (!(c.ib_setpoint >= 0 && c.ib_setpoint <= 100)) throw std::invalid_argument("ib_setpoint must be in [0, 100]");
+  if (!(c.gamma >= 0 && c.gamma <= 1)) throw std::invalid_argument("gamma must be in [0, 1] (0: the paper's)");
   if (c.domain < 0 || c.domain > 232) throw std::invalid_argument("domain must be in 0..232, got " + std::to_string(c.domain));
 }
 
@@ -553,6 +553,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   fs_setup.plant = cfg.plant;
   fs_setup.n_states = cfg.n_states;
   fs_setup.horizon = cfg.horizon;
+  fs_setup.gamma = cfg.gamma;
   fs_setup.seed = cfg.seed;
   fs_setup.threads = cfg.threads;
   fs_setup.failure_penalty = cfg.failure_penalty;
@@ -560,6 +561,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   if (cfg.plant == "ib") {
     fs_setup.data_path = data_path;  // the IB's start states
     fs_setup.ib_starts = cfg.ib_starts;
+    fs_setup.ib_setpoint = cfg.ib_setpoint;
   }
   // The search's fitness, over the ranks of an MPI job when there is one.
   auto engine = distributed::make_search_engine(fs_setup, model);
@@ -610,6 +612,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     nlohmann::json fitness{{"n_states", resolved.n_states}, {"horizon", resolved.horizon}, {"gamma", resolved.gamma},
                            {"seed", cfg.seed}, {"states", "train"}};
     if (cfg.plant == "ib") fitness["ib_starts"] = cfg.ib_starts;
+    if (cfg.plant == "ib" && cfg.ib_starts == "live") fitness["ib_setpoint"] = cfg.ib_setpoint;
     if (cfg.failure_penalty > 0) fitness["failure_penalty"] = cfg.failure_penalty;
     if (cfg.goal_shaping > 0) fitness["goal_shaping"] = cfg.goal_shaping;
     return nlohmann::json{{"method", cfg.method}, {"optimizer", cfg.optimizer}, {"seed", cfg.seed}, {"round", round}, {"evaluations", evaluations},

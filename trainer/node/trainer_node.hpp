@@ -119,7 +119,9 @@ struct TrainerNodeConfig {
   // Model fitness.
   int n_states = 50;
   int horizon = 0;               // 0 = the paper's (cart-pole 500)
-  std::string ib_starts = "window";  // IB start rows: window (paper), reset, mixed (FitnessSetup)
+  double gamma = 0;              // 0 = the paper's (cart-pole 0.994, IB 0.97); 1: the undiscounted return
+  std::string ib_starts = "window";  // IB start rows: window (paper), reset, mixed, live (FitnessSetup)
+  double ib_setpoint = 50;           // IB "live" starts: the live plant's setpoint
   double failure_penalty = 0;    // cart-pole, beyond the paper: FitnessSetup::failure_penalty (0: the paper's F)
   double goal_shaping = 0;       // cart-pole, beyond the paper: FitnessSetup::goal_shaping (0: the paper's F)
   int threads = 0;               // 0 = all cores
