@@ -177,21 +177,22 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
   fs::remove_all(dir);
 }
 
-// `fuzzyrl demo --plant ib --quick`: the IB demo generates a batch data set, the trainer
-// runs FGPRL on it and hot-swaps into the controller running the real IB plant node.
+// `fuzzyrl demo --plant ib --quick`: the IB demo generates a batch data set and the
+// PSO-P + AMIFS feature lists from it, the trainer runs FPSRL on them and hot-swaps into
+// the controller running the real IB plant node.
 // The trainer's fitness starts where the live episodes start (the benchmark's reset at
 // the live setpoint 50). Its live returns are reported beside the hold's with their
 // spread, not asserted better: at the quick budget a few episodes decide nothing
 // (docs/notes/node.md). The report also scores the final policy and the hold on the
 // real IB from 50 live test starts.
-TEST(IntegrationDemo, IbQuickDemoSwapsAnFgprlPolicyLive) {
+TEST(IntegrationDemo, IbQuickDemoSwapsAnFpsrlPolicyLive) {
   const fs::path dir = fs::temp_directory_path() / ("fuzzyrl_demo_ib_test_" + std::to_string(::getpid()));
   const DemoRun run = run_demo(dir, 211, "--plant ib --quick");
   ASSERT_EQ(run.rc, 0) << run.err;
   const auto report = nlohmann::json::parse(slurp(dir / "out.json"));
   ASSERT_TRUE(report.is_object());
   EXPECT_TRUE(report["ok"].get<bool>()) << report.dump(2);
-  EXPECT_EQ(report["method"], "fgprl");
+  EXPECT_EQ(report["method"], "fpsrl");
   EXPECT_GE(report["swaps"].get<int>(), 1) << report.dump(2);
   ASSERT_TRUE(report["final_return"].is_number()) << report.dump(2);
   // Every deployed version ran complete episodes with a finite, negative return (IB
@@ -208,9 +209,14 @@ TEST(IntegrationDemo, IbQuickDemoSwapsAnFgprlPolicyLive) {
   ASSERT_TRUE(fs::exists(prov));
   const auto p = nlohmann::json::parse(slurp(prov));
   EXPECT_EQ(p["outcome"], "live");
-  EXPECT_EQ(p["method"], "fgprl");
-  EXPECT_EQ(p["fitness"]["ib_starts"], "live");
-  EXPECT_EQ(p["fitness"]["ib_setpoint"].get<double>(), 50.0);
+  // The first search result: FPSRL on the paper's IB structure (2 rules, 2 features per
+  // action: complexity 129), scored from live starts. (The final may be a reinstated one.)
+  const auto first = nlohmann::json::parse(slurp(dir / "run" / "trainer" / "policies" / "v1.provenance.json"));
+  EXPECT_EQ(first["method"], "fpsrl");
+  EXPECT_EQ(first["complexity"].get<int>(), 129);
+  EXPECT_EQ(first["fitness"]["ib_starts"], "live");
+  EXPECT_EQ(first["fitness"]["ib_setpoint"].get<double>(), 50.0);
+  EXPECT_TRUE(fs::exists(dir / "run" / "features.json"));
   // The live comparison: the hold's and the final version's episodes, with spread.
   const auto& live = report["live_vs_hold"];
   ASSERT_TRUE(live.is_object()) << report.dump(2);
@@ -243,9 +249,11 @@ TEST(IntegrationDemo, IbQuickDemoSwapsAnFgprlPolicyLive) {
 // option, and leave no run folder behind.
 TEST(IntegrationDemo, RefusesOptionsItCannotHonour) {
   const fs::path dir = fs::path(::testing::TempDir()) / ("fuzzyrl_demo_refusals_" + std::to_string(::getpid()));
-  const std::pair<const char*, const char*> cases[] = {{"--plant ib --swarms 2", "--swarms"},
+  const std::pair<const char*, const char*> cases[] = {{"--plant ib --method fgprl --swarms 2", "--swarms"},
                                                       {"--extra-swarm sideways", "--extra-swarm"},
-                                                      {"--plant ib --until-live-success 3", "--until-live-success"}};
+                                                      {"--plant ib --until-live-success 3", "--until-live-success"},
+                                                      {"--method fgprl", "--method"},
+                                                      {"--plant ib --method gp", "--method"}};
   for (const auto& [args, option] : cases) {
     const DemoRun run = run_demo(dir, 212, args);
     EXPECT_NE(run.rc, 0) << args;

@@ -8,9 +8,11 @@
 // version (`--until-live-success`), within the run's time bound.
 // With `--plant ib` the trainer learns from a batch data set the demo generates first
 // (`fuzzyrl dataset --plant ib`: an IB data set holds the benchmark's latent state,
-// which the real-fitness restarts need and no topic carries), searches with FGPRL and
-// hot-swaps into the controller that runs the IB plant node; until the first swap the
-// controller holds (zero deltas).
+// which the real-fitness restarts need and no topic carries), searches with FPSRL on
+// the paper's PSO-P + AMIFS features (`--method fgprl`: FGPRL) from the live episodes'
+// start, and hot-swaps into the controller that runs the IB plant node; until the
+// first swap the controller holds (zero deltas). The report sets the last deployed
+// version's live return beside the hold's (`live_vs_hold`).
 // The demo prints progress (phase, evaluations, best model fitness, live penalty per
 // episode, swaps), and at the end a summary per deployed version (live penalty and
 // success rate), swaps, deadline misses and lateness, and writes report.json/report.md
@@ -85,7 +87,7 @@ struct DemoOptions {
   std::uint64_t seed = 1;
   bool json = false;
   bool no_plots = false;
-  int live_episodes = 0;  // passed to the trainer (live selection; 0: off)
+  int live_episodes = -1;  // passed to the trainer (live selection; 0: off; -1: the plan's)
   // Passed to the trainer (data aggregation; 0: off). On by default, the standard
   // remedy for a model the search exploits; measured gain not significant: the final
   // policy's real test penalty had median 93.4 with it and 104.6 without over three
@@ -100,11 +102,12 @@ struct DemoOptions {
   // setpoints) they beat it offline and only draw with it live at setpoint 50
   // (docs/notes/node.md).
   std::string ib_starts = "live";
+  std::string method = "fpsrl";  // IB: fpsrl or fgprl; the cart-pole runs FPSRL
   int until_live_success = -1;  // cart-pole: -1 the plan's (full 5, quick 2), 0 off
   double failure_penalty = -1;  // cart-pole: -1 the plan's
   double goal_shaping = -1;     // cart-pole: -1 the plan's
   std::string extra_swarm;      // cart-pole: "fresh" or "continue"; empty: the plan's
-  int swarms = 0;               // cart-pole: independent swarms taking the rounds in turn; 0: the plan's
+  int swarms = 0;               // FPSRL: independent swarms taking the rounds in turn; 0: the plan's
 };
 
 // Sizes of one demo run.
@@ -157,8 +160,13 @@ struct DemoPlan {
   double search_s = 360;
   int watch_episodes = 5;   // complete episodes under the final policy, after the trainer
   double deadline_s = 570;  // everything, hard bound
-  // IB only: FGPRL sizes and the batch data set (trajectories per setpoint x steps).
+  // IB only: FGPRL sizes, FPSRL's features (the first K of each list; PSO-P labels
+  // this many data-set states), and the batch data set (trajectories per setpoint x steps).
   int population = 40, generations = 8;
+  int features_top = 0, feature_states = 400;
+  // Live selection (the trainer's --live-episodes, --live-margin; 0: off).
+  int live_episodes = 0;
+  double live_margin = 0.05;
   int data_per_setpoint = 10, data_steps = 1000;
 };
 
@@ -172,12 +180,13 @@ constexpr int kIbLiveMinEpisodes = 10;
 // The final policy's offline check on the real IB: this many live starts (test seeds).
 constexpr int kIbRealTestStates = 50;
 
-// The IB plan: FGPRL on a generated batch data set (the paper's 10 setpoints), the plant
-// node stepping the benchmark every 20 ms of wall time (its nominal step is 1 s, a
-// number with no physics behind it), 100-step episodes as the paper's horizon.
-DemoPlan ib_plan(bool quick) {
+// The IB plan: FPSRL (or FGPRL) on a generated batch data set (the paper's 10
+// setpoints), the plant node stepping the benchmark every 20 ms of wall time (its
+// nominal step is 1 s, a number with no physics behind it), 100-step episodes as the
+// paper's horizon.
+DemoPlan ib_plan(bool quick, const std::string& method) {
   DemoPlan p;
-  p.method = "fgprl";
+  p.method = method;
   p.until_live_success = 0;  // the IB has no goal to hold (or to end in)
   p.failure_penalty = 0;
   p.episode_steps = 100;
@@ -186,10 +195,29 @@ DemoPlan ib_plan(bool quick) {
   // policies as from 50, five times faster (docs/notes/node.md).
   p.states = 10;
   p.horizon = 100;
-  // About 30 s of search on two cores (docs/notes/node.md).
+  // FPSRL (the default): the paper's IB structure, 2 rules per action on the first 2
+  // features of each PSO-P + AMIFS list (complexity 129), 5 rounds of 100 x 20
+  // (10,000 evaluations, about 2 minutes on two cores). From live starts it beat the
+  // hold on the real IB by 10-13 % where FGPRL's deeper trees, at the same budget,
+  // exploited the model and ranged from -9 to +5 % (docs/notes/node.md).
+  p.rules = 2;
+  p.features_top = 2;
+  p.particles = 100;
+  p.iterations = 20;
+  p.rounds = method == "fpsrl" ? 5 : 6;
+  // Live selection: a version that runs more than 2 % worse live than an earlier one
+  // (each over 5 or more episodes; an episode's spread is about 0.6 % of its return)
+  // hands back to it. The model's later optima are not always better on the plant: in
+  // one of three offline runs the fifth of five versions ran 11 points worse than the
+  // second (docs/notes/node.md).
+  p.live_episodes = 5;
+  p.live_margin = 0.02;
+  // FPSRL: two swarms taking the rounds in turn, as on the cart-pole (the demos of
+  // docs/RESULTS.md ran so; offline one swarm did as well, docs/notes/node.md).
+  p.swarms = method == "fpsrl" ? 2 : 1;
+  // FGPRL: about 30 s of search on two cores.
   p.population = 80;
   p.generations = 10;
-  p.rounds = 6;
   p.search_s = 300;
   p.watch_episodes = kIbLiveMinEpisodes;
   p.deadline_s = 570;
@@ -200,6 +228,9 @@ DemoPlan ib_plan(bool quick) {
     p.data_steps = 300;
     p.population = 20;
     p.generations = 4;
+    p.particles = 20;
+    p.iterations = 5;
+    p.feature_states = 100;
     p.rounds = 2;
     p.search_s = 60;
     p.watch_episodes = 3;
@@ -208,8 +239,8 @@ DemoPlan ib_plan(bool quick) {
   return p;
 }
 
-DemoPlan plan_for(const std::string& plant, bool quick) {
-  if (plant == "ib") return ib_plan(quick);
+DemoPlan plan_for(const std::string& plant, bool quick, const std::string& ib_method) {
+  if (plant == "ib") return ib_plan(quick, ib_method);
   DemoPlan p;
   if (quick) {
     // The recording is the long part (real time); the search is cheap at 30 states x
@@ -439,8 +470,11 @@ struct StatusWatch {
 void run_demo(const DemoOptions& o) {
   if (o.plant != "cartpole" && o.plant != "ib") throw UserError("--plant must be cartpole or ib, got '" + o.plant + "'");
   const bool ib = o.plant == "ib";
-  DemoPlan plan = plan_for(o.plant, o.quick);
+  if (o.method != "fpsrl" && o.method != "fgprl") throw UserError("--method must be fpsrl or fgprl, got '" + o.method + "'");
+  if (!ib && o.method != "fpsrl") throw UserError("--method fgprl: the cart-pole demo runs FPSRL (the IB runs either)");
+  DemoPlan plan = plan_for(o.plant, o.quick, o.method);
   if (o.states > 0) plan.states = o.states;
+  if (o.live_episodes >= 0) plan.live_episodes = o.live_episodes;
   if (o.horizon > 0) plan.horizon = o.horizon;
   if (o.until_live_success >= 0) {
     if (ib && o.until_live_success > 0) throw UserError("--until-live-success: the IB has no goal to hold (cart-pole only)");
@@ -458,7 +492,7 @@ void run_demo(const DemoOptions& o) {
     plan.fresh_extra_swarm = o.extra_swarm == "fresh";
   }
   if (o.swarms > 0) {
-    if (ib && o.swarms > 1) throw UserError("--swarms: the IB demo runs FGPRL (cart-pole only)");
+    if (plan.method != "fpsrl" && o.swarms > 1) throw UserError("--swarms: FGPRL runs one search (FPSRL only)");
     plan.swarms = o.swarms;
   }
   if (o.goal_shaping >= 0) {
@@ -511,6 +545,16 @@ void run_demo(const DemoOptions& o) {
 
   // IB: the batch data set the trainer learns from, generated before anything starts.
   const fs::path ib_data = run / "ib_data.csv";
+  const fs::path ib_features_model = run / "features_model.json", ib_features = run / "features.json";
+  // A preparation step runs to its end (bounded) before the live part starts.
+  auto finish_step = [&](Child& step, const std::string& what, const fs::path& log) {
+    const double until = elapsed() + 180;
+    while (step.alive() && elapsed() < until && !g_demo_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    step.stop(2.0);
+    if (step.exit_code() != 0) {
+      throw std::runtime_error(what + " failed (exit " + std::to_string(step.exit_code()) + "), see " + log.string());
+    }
+  };
   if (ib) {
     std::fprintf(stderr, "demo [%5.1fs] phase: generating the IB data set (%d setpoints x %d trajectories x %d steps)\n",
                  elapsed(), 10, plan.data_per_setpoint, plan.data_steps);
@@ -520,12 +564,23 @@ void run_demo(const DemoOptions& o) {
                        std::to_string(plan.data_per_setpoint), "--steps",
                        std::to_string(plan.data_steps)},
                       run / "dataset.out", run / "dataset.log");
-    const double until = elapsed() + 120;
-    while (gen.alive() && elapsed() < until && !g_demo_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    gen.stop(2.0);
-    if (gen.exit_code() != 0) {
-      throw std::runtime_error("generating the IB data set failed (exit " + std::to_string(gen.exit_code()) + "), see " +
-                               (run / "dataset.log").string());
+    finish_step(gen, "generating the IB data set", run / "dataset.log");
+    if (plan.method == "fpsrl") {
+      // FPSRL's structure: the paper's feature lists (PSO-P labels on a world model,
+      // then AMIFS), from the same batch data before the plant starts.
+      std::fprintf(stderr, "demo [%5.1fs] phase: the PSO-P + AMIFS feature lists (a world model, then %d labelled states)\n",
+                   elapsed(), plan.feature_states);
+      Child model = spawn("demo", "features-model",
+                          {self_exe.string(), "model", "train", "--plant", "ib", "--data", ib_data.string(), "--out",
+                           ib_features_model.string(), "--seed", std::to_string(o.seed)},
+                          run / "features_model.out", run / "features_model.log");
+      finish_step(model, "training the feature selection's world model", run / "features_model.log");
+      Child select = spawn("demo", "features",
+                           {self_exe.string(), "select-features", "--plant", "ib", "--model", ib_features_model.string(),
+                            "--data", ib_data.string(), "--out", ib_features.string(), "--states",
+                            std::to_string(plan.feature_states), "--seed", std::to_string(o.seed)},
+                           run / "features.out", run / "features.log");
+      finish_step(select, "selecting the IB features", run / "features.log");
     }
   }
 
@@ -548,9 +603,16 @@ void run_demo(const DemoOptions& o) {
                                  "--horizon", std::to_string(plan.horizon), "--search-seconds", std::to_string(plan.search_s),
                                  "--discovery-timeout", "30", "--json"};
   if (ib) {
-    targs.insert(targs.end(), {"--data", ib_data.string(), "--population", std::to_string(plan.population),
-                               "--generations", std::to_string(plan.generations), "--ib-starts", o.ib_starts,
-                               "--ib-setpoint", std::to_string(kIbLiveSetpoint)});
+    targs.insert(targs.end(), {"--data", ib_data.string(), "--ib-starts", o.ib_starts, "--ib-setpoint",
+                               std::to_string(kIbLiveSetpoint)});
+    if (plan.method == "fpsrl") {
+      targs.insert(targs.end(), {"--features", ib_features.string(), "--top", std::to_string(plan.features_top), "--rules",
+                                 std::to_string(plan.rules), "--particles", std::to_string(plan.particles),
+                                 "--iterations", std::to_string(plan.iterations)});
+    } else {
+      targs.insert(targs.end(), {"--population", std::to_string(plan.population), "--generations",
+                                 std::to_string(plan.generations)});
+    }
   } else {
     targs.insert(targs.end(), {"--record", std::to_string(plan.record_s), "--rules", std::to_string(plan.rules),
                                "--particles", std::to_string(plan.particles), "--iterations",
@@ -561,7 +623,10 @@ void run_demo(const DemoOptions& o) {
   if (plan.fresh_extra_swarm && plan.until_live_success > 0 && plan.method == "fpsrl") targs.push_back("--fresh-extra-swarm");
   if (plan.swarms > 1 && plan.method == "fpsrl") targs.insert(targs.end(), {"--lineages", std::to_string(plan.swarms)});
   if (plan.until_live_success > 0) targs.insert(targs.end(), {"--until-live-success", std::to_string(plan.until_live_success)});
-  if (o.live_episodes > 0) targs.insert(targs.end(), {"--live-episodes", std::to_string(o.live_episodes)});
+  if (plan.live_episodes > 0) {
+    targs.insert(targs.end(), {"--live-episodes", std::to_string(plan.live_episodes), "--live-margin",
+                               std::to_string(plan.live_margin)});
+  }
   if (o.shadow) {
     const dds::ShadowCriteria& sc = o.shadow_criteria;
     targs.insert(targs.end(), {"--shadow", "--shadow-cycles", std::to_string(sc.min_cycles), "--shadow-seconds",
@@ -943,7 +1008,11 @@ void run_demo(const DemoOptions& o) {
 const Registrar kRegistrar{"demo", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("demo", "The main demo: plant, controller and trainer as processes; learn and hot-swap");
   auto o = std::make_shared<DemoOptions>();
-  cmd->add_option("--plant", o->plant, "cartpole (FPSRL on data recorded live) or ib (FGPRL on a generated batch data set)")
+  cmd->add_option("--plant", o->plant, "cartpole (FPSRL on data recorded live) or ib (on a generated batch data set)")
+      ->capture_default_str();
+  cmd->add_option("--method", o->method,
+                  "the search: fpsrl (cart-pole; IB: 2 rules per action on the first 2 PSO-P + AMIFS features of "
+                  "each list) or fgprl (IB only: a Pareto front of rule trees)")
       ->capture_default_str();
   cmd->add_flag("--quick", o->quick, "a much smaller run (the test suite's)");
   cmd->add_option("--run-dir", o->run_dir, "run folder (default <runs root>/demo-<plant>-<UTC stamp>; runs root: FUZZYRL_RUNS or runs/)");
@@ -956,7 +1025,7 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--states", o->states,
-                  "start states of the trainer's model fitness (0: the plan's: 50, quick 30 on the cart-pole and 20 on the IB)")
+                  "start states of the trainer's model fitness (0: the plan's: cart-pole 50, quick 30; IB 10)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--horizon", o->horizon,
@@ -976,8 +1045,7 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
   add_shadow_criteria_options(cmd, o->shadow_criteria);
   cmd->add_option("--live-episodes", o->live_episodes,
                   "trainer live selection: reinstate an earlier version that ran better live, judged over this many "
-                  "episodes each (0: off)")
-      ->capture_default_str()
+                  "episodes each (0: off; default: the plan's, cart-pole off, IB 5)")
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--until-live-success", o->until_live_success,
                   "cart-pole: after the planned search the trainer searches on (within the run's time bound) until the "
@@ -991,8 +1059,8 @@ const Registrar kRegistrar{"demo", [](CLI::App& app) {
                   "cart-pole: the extra rounds (--until-live-success) run a fresh swarm or continue the planned one "
                   "(fresh or continue; default: continue)");
   cmd->add_option("--swarms", o->swarms,
-                  "cart-pole: independent swarms that take the planned rounds in turn, the best deployed (the "
-                  "trainer's --lineages; default: 2, quick 1)")
+                  "FPSRL: independent swarms that take the planned rounds in turn, the best deployed (the "
+                  "trainer's --lineages; default: 2, cart-pole quick 1)")
       ->check(CLI::Range(1, 100));
   cmd->add_option("--goal-shaping", o->goal_shaping,
                   "cart-pole: the trainer's model fitness also charges this weight x the pole tip's distance cost for "

@@ -166,7 +166,7 @@ def main(run):
     for t, v in swaps:
         ax.axvline(t, color="red", lw=0.8, ls="--")
         ax.text(t, top * 1.01, f"v{v}", color="red", fontsize=8, ha="center")
-    ax.set_xlabel("plant time [s]" if cartpole else "wall time of the plant node [s]")
+    ax.set_xlabel("plant time [s]" if cartpole else "plant time [IB steps, one per 20 ms of wall time]")
     if cartpole:
         ax.set_ylabel(f"live penalty [steps outside the goal of {steps_per_episode}]")
     else:
