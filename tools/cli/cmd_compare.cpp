@@ -293,7 +293,9 @@ void run(Options o) {
   trainer::ResolvedSetup res;
   std::vector<std::vector<double>> starts;
   try {
-    if (!cart && (o.setup.ib_starts != "live" || !o.setup.data_path.empty())) o.setup.data = std::make_shared<const plants::Dataset>(plants::read_dataset(o.setup.data_path));
+    if (!cart && (o.setup.ib_starts != "live" || !o.setup.data_path.empty())) {
+      o.setup.data = std::make_shared<const plants::Dataset>(plants::read_dataset(o.setup.data_path));
+    }
     res = trainer::resolve(o.setup);
     engine = trainer::make_fitness_engine(o.setup);
     if (cart) {

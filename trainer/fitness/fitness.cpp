@@ -669,7 +669,9 @@ IbLiveStarts ib_live_starts(double setpoint, int n, std::uint64_t seed, bool tes
     plant->observe(*state, obs);
     // A new episode's window is its first observation at every lag (the controller's
     // padding, and ib_window's for a trajectory's first row).
-    for (int k = 0; k < kIbHistory; ++k) std::copy(obs.begin(), obs.end(), &out.windows[i * kIbWindow + static_cast<std::size_t>(k) * kIbObs]);
+    for (int k = 0; k < kIbHistory; ++k) {
+      std::copy(obs.begin(), obs.end(), &out.windows[i * kIbWindow + static_cast<std::size_t>(k) * kIbObs]);
+    }
     plant->get_full_state(*state, std::span<double>(&out.full[i * out.full_size], out.full_size));
   }
   return out;
