@@ -29,6 +29,15 @@ option(FUZZYRL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; on in pre
 include(cmake/warnings.cmake)
 include(cmake/sanitizers.cmake)
 
+# Native tuning is global so that Eigen's kernels and the 16-float vectors of
+# trainer/model/simd.hpp agree across translation units. FUZZYRL_MARCH_NATIVE lets
+# tests/trainer_model/simd_test.cpp check that the build really got it (without it the
+# fitness engine runs about 20x slower and nothing else fails).
+if(FUZZYRL_NATIVE)
+  add_compile_options(-march=native)
+  add_compile_definitions(FUZZYRL_MARCH_NATIVE)
+endif()
+
 # Third-party dependencies, all from Debian packages (tools/setup installs them).
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -9,6 +9,14 @@ function(fuzzyrl_warnings target)
     # than with GCC < 4.6 when the CPU lacks AVX-512; they pass only between the inline
     # helpers of one build, and the note would make -Werror depend on the build machine.
     -Wno-psabi)
+  # GCC 12 flags its own AVX-512 headers (`__m512 __Y = __Y;` in _mm512_undefined_ps,
+  # inlined into Eigen's packet transposes) as "may be used uninitialized" in every
+  # file that multiplies Eigen matrices with -march=native (GCC bug 105593, fixed in
+  # 13). Under -Werror that false report cost the build its -march=native once; here it
+  # is silenced for GCC 12 only.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   if(FUZZYRL_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

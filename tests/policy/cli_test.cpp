@@ -226,7 +226,7 @@ TEST(PolicyCli, VersionNamesTheCommitCompilerAndFlags) {
   const Result r = run("version --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"version", "commit", "build_type", "compiler", "cxx_flags", "native"}) {
+  for (const char* key : {"version", "commit", "build_type", "compiler", "cxx_flags", "native", "vector_isa"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   const std::string commit = j["commit"].get<std::string>();

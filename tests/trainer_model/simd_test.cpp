@@ -18,6 +18,26 @@ namespace {
 
 using simd::kLanes;
 
+// A native build (FUZZYRL_NATIVE, the default) compiles the vectors for the widest
+// instruction set this CPU has: losing -march=native costs the fitness engine about
+// 20x and changes no result, so only this check notices.
+TEST(SimdBuild, ANativeBuildCompilesTheVectorsForThisCpu) {
+#if defined(FUZZYRL_MARCH_NATIVE)
+  __builtin_cpu_init();
+#if !defined(__AVX512F__)
+  EXPECT_FALSE(__builtin_cpu_supports("avx512f")) << "this CPU has AVX-512 but the build does not use it";
+#endif
+#if !defined(__AVX2__)
+  EXPECT_FALSE(__builtin_cpu_supports("avx2")) << "this CPU has AVX2 but the build does not use it";
+#endif
+#if !defined(__FMA__)
+  EXPECT_FALSE(__builtin_cpu_supports("fma")) << "this CPU has FMA but the build does not use it";
+#endif
+#else
+  GTEST_SKIP() << "FUZZYRL_NATIVE is off (portable or sanitizer build)";
+#endif
+}
+
 // Largest |f(x) - reference(x)| over x = lo, lo + step, ... < hi, in float lanes.
 template <typename F, typename R>
 double max_error(float lo, float hi, float step, F f, R reference) {

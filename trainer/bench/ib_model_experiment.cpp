@@ -276,7 +276,9 @@ Rnn train_rnn(const SeqData& sd, const std::vector<int>& train_trajs, RnnIo& io,
           io.input(&win[static_cast<std::size_t>(b) * kIbWindowSize], a, xb.data(), ocs[static_cast<std::size_t>(b)], fbs[static_cast<std::size_t>(b)]);
           io.target(d.at(r, sd.nc), d.at(r, sd.nf), ocs[static_cast<std::size_t>(b)], fbs[static_cast<std::size_t>(b)], y);
           xs[static_cast<std::size_t>(k)].col(b) = (Eigen::Map<const Vec>(xb.data(), nin) - net.x_mean).cwiseQuotient(net.x_scale);
-          ts[static_cast<std::size_t>(k)].col(b) = (Eigen::Map<const Vec>(y, 2) - net.y_mean).cwiseQuotient(net.y_scale);
+          // Entry by entry: GCC 12 with AVX-512 reports Eigen's 64-byte packet path over
+          // a 2-entry Map as out of bounds (-Warray-bounds), a path that never runs.
+          for (int j = 0; j < 2; ++j) ts[static_cast<std::size_t>(k)](j, b) = (y[j] - net.y_mean(j)) / net.y_scale(j);
         }
         hs[static_cast<std::size_t>(k) + 1] = ((net.wx * xs[static_cast<std::size_t>(k)] + net.wh * hs[static_cast<std::size_t>(k)]).colwise() + net.b).array().tanh();
         ys[static_cast<std::size_t>(k)] = (net.wy * hs[static_cast<std::size_t>(k) + 1]).colwise() + net.by;
