@@ -12,6 +12,7 @@ add_library(fuzzyrl_hil STATIC
   plant_node.cpp
   process.cpp
   recorder.cpp
+  recording_follower.cpp
   rollout.cpp
   runner.cpp
   scenario.cpp

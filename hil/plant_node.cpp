@@ -16,6 +16,7 @@
 #include "hil/recorder.hpp"
 #include "idl/plant_ids.hpp"
 #include "idl/topics.hpp"
+#include "plants/episode_figures.hpp"
 
 namespace fuzzyrl::hil {
 namespace {
@@ -213,7 +214,7 @@ class PlantNode {
   void begin_episode(std::uint64_t e, const std::optional<msg::PlantCommand>& command) {
     episode_ = EpisodeResult{};
     episode_.episode = e;
-    trailing_goal_steps_ = 0;
+    figures_ = plants::EpisodeFigures{};
     step_in_episode_ = 0;
     if (command && command->has_state() && plant_->full_state_size() <= command->state().size()) {
       plant_->set_full_state(*state_, std::span<const double>(command->state().data(), plant_->full_state_size()),
@@ -368,11 +369,11 @@ class PlantNode {
     const double reward = r.status == plants::StepStatus::kOk ? r.reward : 0.0;
     ++step_in_episode_;
     ++sum_.steps;
-    ++episode_.steps;
-    episode_.ret += reward;
-    if (reward < 0) ++episode_.penalty_steps;
-    trailing_goal_steps_ = reward < 0 ? 0 : trailing_goal_steps_ + 1;
-    episode_.success = has_success_ && trailing_goal_steps_ * 4 >= cfg_.steps;
+    figures_.add(reward);
+    episode_.steps = figures_.steps;
+    episode_.ret = figures_.ret;
+    episode_.penalty_steps = figures_.penalty_steps;
+    episode_.success = has_success_ && figures_.held_goal(cfg_.steps);
     std::string events = fresh ? "" : "stale_action";
     if (r.status != plants::StepStatus::kOk) events = "invalid_action";
     RecordRow row = base_row("step", reward);
@@ -499,7 +500,7 @@ class PlantNode {
 
   PlantNodeSummary sum_;
   EpisodeResult episode_;
-  std::uint64_t trailing_goal_steps_ = 0;
+  plants::EpisodeFigures figures_;  // of episode_, step by step
   std::uint64_t step_in_episode_ = 0;
   std::uint64_t seq_ = 0;
   msg::Observation current_;

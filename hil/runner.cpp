@@ -20,6 +20,7 @@
 #include "hil/verdict.hpp"
 #include "idl/topics.hpp"
 #include "idl/policy_msg.hpp"
+#include "plants/episode_figures.hpp"
 #include "rt_controller/policy/policy_json.hpp"
 
 namespace fuzzyrl::hil {
@@ -728,27 +729,17 @@ class Runner {
   // lockstep tests check that), with the plant node's rules for penalty and success.
   void add_lockstep_comparison(nlohmann::json& episodes) {
     const auto steps = reference_rollout(reference_spec(), policy_);
-    struct Figures {
-      double ret = 0;
-      std::uint64_t penalty = 0, trailing = 0, n = 0;
-    };
-    std::map<std::uint64_t, Figures> by_episode;
-    for (const auto& st : steps) {
-      auto& f = by_episode[st.episode];
-      f.ret += st.reward;
-      f.penalty += st.reward < 0 ? 1 : 0;
-      f.trailing = st.reward < 0 ? 0 : f.trailing + 1;
-      ++f.n;
-    }
+    std::map<std::uint64_t, plants::EpisodeFigures> by_episode;
+    for (const auto& st : steps) by_episode[st.episode].add(st.reward);
     const bool has_success = s_.plant.name == "cartpole";
     double pen = 0, ret = 0, succ = 0;
     for (auto& e : episodes) {
       const auto it = by_episode.find(e["episode"].get<std::uint64_t>());
       if (it == by_episode.end()) continue;
       const auto& f = it->second;
-      const bool success = has_success && f.trailing * 4 >= s_.steps;
-      e["lockstep"] = {{"return", f.ret}, {"penalty", f.penalty}, {"success", success}};
-      pen += static_cast<double>(f.penalty);
+      const bool success = has_success && f.held_goal(s_.steps);
+      e["lockstep"] = {{"return", f.ret}, {"penalty", f.penalty_steps}, {"success", success}};
+      pen += static_cast<double>(f.penalty_steps);
       ret += f.ret;
       succ += success ? 1 : 0;
     }

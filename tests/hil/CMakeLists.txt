@@ -1,9 +1,10 @@
 # Unit tests of hil/: fault injector, scenario files, recording, reference rollout,
-# recording analysis, the run's verdicts. No processes, no DDS traffic.
+# recording analysis, the recording follower, the run's verdicts. No processes, no DDS traffic.
 add_executable(hil_tests
   fault_injector_test.cpp
   scenario_test.cpp
   recording_test.cpp
+  recording_follower_test.cpp
   verdict_test.cpp)
 fuzzyrl_warnings(hil_tests)
 target_link_libraries(hil_tests PRIVATE fuzzyrl::hil GTest::gtest_main)

@@ -69,9 +69,9 @@ TEST(TrainerLiveTracker, AnEpisodeHoldsTheGoalWhenItsLastQuarterIsInIt) {
   EXPECT_EQ(s.at(5).episodes, 5);
   EXPECT_EQ(s.at(5).successes, 2);
   EXPECT_EQ(s.at(5).success_streak, 0);
-  EXPECT_TRUE(held_goal_at_end(75, 300));
-  EXPECT_FALSE(held_goal_at_end(74, 300));
-  EXPECT_FALSE(held_goal_at_end(0, 0));
+  EXPECT_TRUE(plants::held_goal_at_end(75, 300));
+  EXPECT_FALSE(plants::held_goal_at_end(74, 300));
+  EXPECT_FALSE(plants::held_goal_at_end(0, 0));
 }
 
 TEST(TrainerLiveTracker, UnansweredEpisodesAndLateActionsCountForNone) {

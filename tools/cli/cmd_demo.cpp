@@ -51,6 +51,7 @@
 
 #include "idl/dds_endpoints.hpp"
 #include "idl/dds_participant.hpp"
+#include "hil/recording_follower.hpp"
 #include "idl/topics.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/policy.hpp"
@@ -61,7 +62,6 @@
 #include "tools/cli/runs.hpp"
 #include "tools/cli/shadow_options.hpp"
 #include "trainer/fitness/fitness.hpp"
-#include "trainer/node/live_tracker.hpp"
 
 namespace fuzzyrl::cli {
 namespace {
@@ -158,6 +158,10 @@ struct DemoPlan {
   // median 93.5 % against 87.5 % (docs/notes/node.md).
   int swarms = 2;
   double search_s = 360;
+  // Complete live episodes of the controller's hold before the trainer starts (IB: the
+  // live comparison is against the hold in the same run, and a fast search would
+  // otherwise swap before one has ended).
+  int hold_episodes = 0;
   int watch_episodes = 5;   // complete episodes under the final policy, after the trainer
   double deadline_s = 570;  // everything, hard bound
   // IB only: FGPRL sizes, FPSRL's features (the first K of each list; PSO-P labels
@@ -219,6 +223,7 @@ DemoPlan ib_plan(bool quick, const std::string& method) {
   p.population = 80;
   p.generations = 10;
   p.search_s = 300;
+  p.hold_episodes = kIbLiveMinEpisodes;
   p.watch_episodes = kIbLiveMinEpisodes;
   p.deadline_s = 570;
   if (quick) {
@@ -233,6 +238,7 @@ DemoPlan ib_plan(bool quick, const std::string& method) {
     p.feature_states = 100;
     p.rounds = 2;
     p.search_s = 60;
+    p.hold_episodes = 2;
     p.watch_episodes = 3;
     p.deadline_s = 240;
   }
@@ -324,117 +330,6 @@ nlohmann::json real_test_figures(const DemoPlan& plan, bool ib, const fs::path& 
     return {{"error", e.what()}};
   }
 }
-
-// Reads complete new lines of a growing file.
-class Tail {
- public:
-  explicit Tail(fs::path path) : path_(std::move(path)) {}
-  std::vector<std::string> lines() {
-    std::vector<std::string> out;
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) return out;
-    in.seekg(static_cast<std::streamoff>(offset_));
-    // (rdbuf, not istreambuf_iterator: GCC 12 warns falsely with -Wnull-dereference on the latter)
-    std::ostringstream rest;
-    rest << in.rdbuf();
-    const std::string chunk = rest.str();
-    std::size_t start = 0;
-    for (;;) {
-      const auto nl = chunk.find('\n', start);
-      if (nl == std::string::npos) break;
-      out.push_back(chunk.substr(start, nl - start));
-      start = nl + 1;
-    }
-    offset_ += start;
-    return out;
-  }
-
- private:
-  fs::path path_;
-  std::size_t offset_ = 0;
-};
-
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> f;
-  std::size_t s = 0;
-  for (;;) {
-    const auto c = line.find(',', s);
-    f.push_back(line.substr(s, c == std::string::npos ? std::string::npos : c - s));
-    if (c == std::string::npos) break;
-    s = c + 1;
-  }
-  return f;
-}
-
-// One plant episode as the recording shows it.
-struct Episode {
-  std::uint64_t index = 0;
-  std::uint64_t steps = 0;
-  double penalty = 0;               // minus the sum of the rewards
-  std::uint64_t trailing_goal = 0;  // cart-pole: steps in the goal at the end
-  std::uint64_t version = 0;
-  bool mixed = false;
-  bool success(std::uint64_t episode_steps) const { return trainer::held_goal_at_end(trailing_goal, episode_steps); }
-  double end_time = 0;  // plant time at its end (steps * period from the run start)
-};
-
-// Follows the plant node's recording: step rows make episodes.
-class EpisodeTracker {
- public:
-  EpisodeTracker(fs::path path, std::uint64_t episode_steps, double period)
-      : tail_(std::move(path)), episode_steps_(episode_steps), period_(period) {}
-  // Returns the episodes completed since the last call.
-  std::vector<Episode> poll() {
-    std::vector<Episode> done;
-    for (const auto& line : tail_.lines()) {
-      const auto f = split_csv(line);
-      if (col_.empty()) {
-        for (std::size_t i = 0; i < f.size(); ++i) col_[f[i]] = i;
-        for (const char* need : {"kind", "episode", "reward", "policy_version"}) {
-          if (!col_.count(need)) throw std::runtime_error(std::string("plant recording lacks column '") + need + "'");
-        }
-        continue;
-      }
-      if (f.size() < col_.size() || f[col_["kind"]] != "step") continue;
-      const std::uint64_t ep = std::stoull(f[col_["episode"]]);
-      const double reward = std::stod(f[col_["reward"]]);
-      const std::uint64_t version = std::stoull(f[col_["policy_version"]]);
-      ++total_steps_;
-      if (!current_ || current_->index != ep) {
-        current_ = Episode{};
-        current_->index = ep;
-        current_->version = version;
-      }
-      Episode& e = *current_;
-      if (e.steps > 0 && version != e.version) e.mixed = true;
-      e.version = version;
-      ++e.steps;
-      e.penalty -= reward;
-      if (reward < 0) {
-        e.trailing_goal = 0;
-      } else {
-        ++e.trailing_goal;
-      }
-      if (e.steps == episode_steps_) {
-        e.end_time = static_cast<double>(total_steps_) * period_;
-        done.push_back(e);
-        all_.push_back(e);
-        current_.reset();
-      }
-    }
-    return done;
-  }
-  const std::vector<Episode>& all() const { return all_; }
-
- private:
-  Tail tail_;
-  std::map<std::string, std::size_t> col_;
-  std::uint64_t episode_steps_;
-  double period_;
-  std::uint64_t total_steps_ = 0;
-  std::optional<Episode> current_;
-  std::vector<Episode> all_;
-};
 
 // v with `digits` decimals.
 std::string fixed(double v, int digits) {
@@ -597,6 +492,43 @@ void run_demo(const DemoOptions& o) {
                                       "--discovery-timeout", "30", "--json"};
   if (ib) plant_args.insert(plant_args.end(), {"--setpoint", std::to_string(kIbLiveSetpoint)});
   children.push_back(spawn("demo", "plant", plant_args, run / "plant.json", run / "plant.log"));
+
+  hil::RecordingFollower tracker(run / "plant_record.csv", static_cast<std::uint64_t>(plan.episode_steps), period);
+  const auto print_episode = [&](const hil::RecordedEpisode& ep) {
+    if (ib) {
+      std::fprintf(stderr, "demo [%5.1fs] episode %llu (policy v%llu%s): live return %.1f over %d steps\n", elapsed(),
+                   static_cast<unsigned long long>(ep.index), static_cast<unsigned long long>(ep.version),
+                   ep.mixed ? ", swapped during it" : "", ep.figures.ret, plan.episode_steps);
+    } else {
+      std::fprintf(stderr, "demo [%5.1fs] episode %llu (policy v%llu%s): live penalty %.0f/%d%s\n", elapsed(),
+                   static_cast<unsigned long long>(ep.index), static_cast<unsigned long long>(ep.version),
+                   ep.mixed ? ", swapped during it" : "", ep.figures.penalty(), plan.episode_steps,
+                   ep.figures.held_goal(plan.episode_steps) ? ", success" : "");
+    }
+  };
+  if (plan.hold_episodes > 0) {
+    std::fprintf(stderr, "demo [%5.1fs] the controller holds; %d live episodes of the hold before the trainer starts\n",
+                 elapsed(), plan.hold_episodes);
+    const double wait_s = plan.hold_episodes * plan.episode_steps * period * 3 + 60, wait_bound = elapsed() + wait_s;
+    int held = 0;
+    while (held < plan.hold_episodes && !g_demo_stop) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+      for (const auto& ep : tracker.poll()) {
+        print_episode(ep);
+        if (ep.version == 0 && !ep.mixed) ++held;
+      }
+      if (!children[0].alive() || !children[1].alive()) {
+        const bool plant_gone = !children[1].alive();
+        throw std::runtime_error(std::string("the ") + (plant_gone ? "plant node" : "controller") + " stopped before the hold ran " +
+                                 std::to_string(plan.hold_episodes) + " episodes, see " +
+                                 (run / (plant_gone ? "plant.log" : "controller.log")).string());
+      }
+      if (elapsed() > wait_bound) {
+        throw std::runtime_error("the hold ran " + std::to_string(held) + " of " + std::to_string(plan.hold_episodes) +
+                                 " live episodes within " + fixed(wait_s, 0) + " s, see " + (run / "plant.log").string());
+      }
+    }
+  }
   std::vector<std::string> targs{self_exe.string(), "trainer", "run", "--plant", o.plant, "--method", plan.method,
                                  "--run-dir", (run / "trainer").string(), "--domain", dom, "--seed", std::to_string(o.seed),
                                  "--rounds", std::to_string(plan.rounds), "--states", std::to_string(plan.states),
@@ -646,15 +578,14 @@ void run_demo(const DemoOptions& o) {
   Child& plant = children[1];
   Child& trainer = children[2];
 
-  EpisodeTracker tracker(run / "plant_record.csv", static_cast<std::uint64_t>(plan.episode_steps), period);
-  Tail events(run / "trainer" / "events.jsonl");
+  hil::FileTail events(run / "trainer" / "events.jsonl");
   std::uint64_t final_version = 0;
   int swaps = 0;
   bool trainer_done = false;
   std::string failure;
   // The final version's episodes after the trainer stopped: the search's stopping rule
   // (until_live_success) looked at the episodes before, not at these.
-  std::vector<Episode> after_search;
+  std::vector<hil::RecordedEpisode> after_search;
   double trainer_end = 0;
   while (!g_demo_stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
@@ -700,16 +631,7 @@ void run_demo(const DemoOptions& o) {
       }
     }
     for (const auto& ep : tracker.poll()) {
-      if (ib) {
-        std::fprintf(stderr, "demo [%5.1fs] episode %llu (policy v%llu%s): live return %.1f over %d steps\n", elapsed(),
-                     static_cast<unsigned long long>(ep.index), static_cast<unsigned long long>(ep.version),
-                     ep.mixed ? ", swapped during it" : "", -ep.penalty, plan.episode_steps);
-      } else {
-        std::fprintf(stderr, "demo [%5.1fs] episode %llu (policy v%llu%s): live penalty %.0f/%d%s\n", elapsed(),
-                     static_cast<unsigned long long>(ep.index), static_cast<unsigned long long>(ep.version),
-                     ep.mixed ? ", swapped during it" : "", ep.penalty, plan.episode_steps,
-                     ep.success(plan.episode_steps) ? ", success" : "");
-      }
+      print_episode(ep);
       if (trainer_done && !ep.mixed && ep.version == final_version && final_version > 0) {
         after_search.push_back(ep);
       }
@@ -759,7 +681,7 @@ void run_demo(const DemoOptions& o) {
     explore_version = trainer_summary["exploration_version"].get<std::uint64_t>();
   }
   if (trainer_summary.is_object()) swaps = trainer_summary.value("swaps", 0);
-  std::map<std::uint64_t, std::vector<const Episode*>> by_version;
+  std::map<std::uint64_t, std::vector<const hil::RecordedEpisode*>> by_version;
   for (const auto& e : tracker.all()) {
     if (!e.mixed) by_version[e.version].push_back(&e);
   }
@@ -768,12 +690,12 @@ void run_demo(const DemoOptions& o) {
     const auto& eps = by_version[v];
     double pen = 0, succ = 0;
     for (const auto* e : eps) {
-      pen += e->penalty;
-      succ += e->success(plan.episode_steps) ? 1 : 0;
+      pen += e->figures.penalty();
+      succ += e->figures.held_goal(plan.episode_steps) ? 1 : 0;
     }
     const double n = static_cast<double>(eps.size());
     double sq = 0;  // the spread over episodes: sample standard deviation
-    for (const auto* e : eps) sq += (e->penalty - pen / n) * (e->penalty - pen / n);
+    for (const auto* e : eps) sq += (e->figures.penalty() - pen / n) * (e->figures.penalty() - pen / n);
     const nlohmann::json none(nullptr);
     return nlohmann::json{{"version", v}, {"episodes", eps.size()},
                           {"mean_penalty", eps.empty() ? none : nlohmann::json(pen / n)},
@@ -823,9 +745,9 @@ void run_demo(const DemoOptions& o) {
   report["final_success_rate"] = final_version && final_version != explore_version ? stats(final_version)["success_rate"] : nlohmann::json(nullptr);
   if (!after_search.empty()) {
     double pen = 0, held = 0;
-    for (const Episode& e : after_search) {
-      pen += e.penalty;
-      held += e.success(plan.episode_steps) ? 1 : 0;
+    for (const hil::RecordedEpisode& e : after_search) {
+      pen += e.figures.penalty();
+      held += e.figures.held_goal(plan.episode_steps) ? 1 : 0;
     }
     const double n = static_cast<double>(after_search.size());
     report["final_after_search"] = {{"version", final_version}, {"episodes", after_search.size()},

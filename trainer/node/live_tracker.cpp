@@ -11,9 +11,7 @@ void LiveTracker::on_observation(std::uint64_t seq, std::uint64_t episode, doubl
     open_.erase(open_.begin());
   }
   Episode& e = open_[episode];
-  ++e.steps;
-  e.penalty -= reward;
-  e.trailing_goal = reward == 0.0 ? e.trailing_goal + 1 : 0;
+  e.figures.add(reward);
   seq_episode_[seq] = episode;
   while (!seq_episode_.empty() && seq_episode_.begin()->first + kSeqMemory < seq) seq_episode_.erase(seq_episode_.begin());
 }
@@ -34,15 +32,15 @@ void LiveTracker::on_action(std::uint64_t obs_seq, std::uint64_t version) {
 
 std::map<std::uint64_t, LiveTracker::Stats> LiveTracker::stats() const {
   std::uint64_t full = 0;
-  for (const Episode& e : done_) full = std::max(full, e.steps);
+  for (const Episode& e : done_) full = std::max(full, e.figures.steps);
   std::map<std::uint64_t, Stats> out;
   std::map<std::uint64_t, double> sums;
   for (const Episode& e : done_) {
-    if (e.mixed || !e.has_version || e.steps != full) continue;
+    if (e.mixed || !e.has_version || e.figures.steps != full) continue;
     Stats& s = out[e.version];
     ++s.episodes;
-    sums[e.version] += e.penalty;
-    if (held_goal_at_end(e.trailing_goal, e.steps)) {
+    sums[e.version] += e.figures.penalty();
+    if (e.figures.held_goal(e.figures.steps)) {
       ++s.successes;
       ++s.success_streak;
     } else {

@@ -12,9 +12,9 @@
 // observations any complete episode had) count, so the episode in progress when the
 // tracker started and episodes cut short by a reset command are left out.
 //
-// An episode "held the goal" when its trailing run of reward-0 observations (cart-pole:
-// in the goal; the IB's rewards are never 0) covers at least a quarter of it: the pole
-// swung up and stayed up. The demo's report applies the same rule (held_goal_at_end).
+// An episode "held the goal" by plants/episode_figures.hpp's rule (its trailing run of
+// observations in the goal covers at least a quarter of it), the rule of the plant
+// node and the demo's report too.
 //
 // Thread contract: not thread-safe; the node calls it under its Link mutex.
 // Allocates (maps); bounded: only the last kSeqMemory observation numbers are kept
@@ -23,13 +23,9 @@
 #include <map>
 #include <vector>
 
-namespace fuzzyrl::trainer {
+#include "plants/episode_figures.hpp"
 
-// The swing-up success rule of the live figures: the last quarter of the episode or
-// more was spent in the goal.
-inline bool held_goal_at_end(std::uint64_t trailing_goal_steps, std::uint64_t episode_steps) {
-  return episode_steps > 0 && trailing_goal_steps * 4 >= episode_steps;
-}
+namespace fuzzyrl::trainer {
 
 class LiveTracker {
  public:
@@ -48,9 +44,7 @@ class LiveTracker {
 
  private:
   struct Episode {
-    std::uint64_t steps = 0;  // observations, the reset's included
-    double penalty = 0.0;
-    std::uint64_t trailing_goal = 0;  // observations with reward 0 since the last other one
+    plants::EpisodeFigures figures;  // over the observations, the reset's (reward 0) included
     std::uint64_t version = 0;
     bool has_version = false;
     bool mixed = false;
