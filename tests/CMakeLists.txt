@@ -9,3 +9,10 @@ foreach(child ${children})
     add_subdirectory(${child})
   endif()
 endforeach()
+
+# The layer rules of the include graph (CONTRIBUTING.md, "Layers"): a script over the
+# sources, so it runs in every build, the sanitizer ones included.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Layers.IncludeGraphFollowsTheRules
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check-layers ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layers.IncludeGraphFollowsTheRules PROPERTIES LABELS unit)

@@ -19,7 +19,7 @@
 #include <utility>
 
 #include "plants/ib/ib_plant.hpp"
-#include "rt_controller/policy/input_file.hpp"
+#include "plants/input_file.hpp"
 
 namespace fuzzyrl::plants {
 namespace {
@@ -339,7 +339,7 @@ double parse_field(std::string_view field, const std::string& column, const std:
 Dataset read_dataset(std::istream& in, const std::string& name) {
   std::string line;
   if (!std::getline(in, line)) fail(name, 1, "empty file: expected a header line");
-  line = std::string(policy::without_utf8_bom(line));
+  line = std::string(without_utf8_bom(line));
   Dataset data;
   for (auto field : split(line)) data.columns.emplace_back(field);
   const std::vector<KnownLayout> layouts = known_layouts();
@@ -376,7 +376,7 @@ Dataset read_dataset(std::istream& in, const std::string& name) {
 }
 
 Dataset read_dataset(const std::string& path) {
-  std::ifstream in = policy::open_input_file(path);
+  std::ifstream in = open_input_file(path);
   return read_dataset(in, path);
 }
 

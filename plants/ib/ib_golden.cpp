@@ -10,7 +10,7 @@
 #include <map>
 #include <sstream>
 
-#include "rt_controller/policy/input_file.hpp"
+#include "plants/input_file.hpp"
 
 namespace fuzzyrl::plants {
 namespace {
@@ -121,7 +121,7 @@ bool ib_is_integer_column(const std::string& name) {
 IbGoldenFile read_ib_golden(const std::string& path) {
   std::ifstream in;
   try {
-    in = policy::open_input_file(path);
+    in = open_input_file(path);
   } catch (const std::runtime_error& e) {
     throw IbFormatError(e.what());
   }
@@ -131,7 +131,7 @@ IbGoldenFile read_ib_golden(const std::string& path) {
 IbGoldenFile read_ib_golden(std::istream& in, const std::string& path) {
   std::string line;
   if (!std::getline(in, line)) throw IbFormatError(path + " line 1: the file is empty (no header)");
-  const auto header = split_csv_line(strip_cr(std::string(policy::without_utf8_bom(line))));
+  const auto header = split_csv_line(strip_cr(std::string(without_utf8_bom(line))));
 
   std::vector<std::string> required = {"step", "a_v", "a_g", "a_h"};
   for (const auto& c : ib_draw_columns()) required.emplace_back(c.name);
@@ -201,7 +201,7 @@ std::optional<IbManifestEntry> find_ib_manifest_entry(std::istream& in, const st
                                                       const std::string& file_name) {
   std::string line;
   if (!std::getline(in, line)) throw IbFormatError(manifest_path + " line 1: the file is empty (no header)");
-  const auto header = split_csv_line(strip_cr(std::string(policy::without_utf8_bom(line))));
+  const auto header = split_csv_line(strip_cr(std::string(without_utf8_bom(line))));
   const auto index = header_index(header, manifest_path, {"file", "setpoint_initial", "setpoint_mode", "env_seed"});
   std::size_t line_no = 1;
   while (std::getline(in, line)) {

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -167,7 +168,7 @@ double CompiledPolicy::base_average(std::size_t b, const double* inputs) const n
 // to 0/0. Also reached with NaN inputs, which then give NaN.
 double CompiledPolicy::shifted_average(std::size_t b, const double* inputs) const noexcept {
   const Base& base = bases_[b];
-  double e_min = INFINITY;
+  double e_min = std::numeric_limits<double>::infinity();
   for (std::uint32_t r = base.rule_begin; r < base.rule_end; ++r) e_min = std::min(e_min, rule_exponent(r, inputs));
   double num = 0.0;
   double den = 0.0;

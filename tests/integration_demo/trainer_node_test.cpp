@@ -108,7 +108,7 @@ class TrainerNodeOffline : public ::testing::Test {
     ASSERT_GE(front["points"].size(), 1u);
     EXPECT_EQ(front["points"].size(), summary["front_size"].get<std::size_t>());
     int prev_complexity = -1;
-    double prev_fitness = -INFINITY;
+    double prev_fitness = -std::numeric_limits<double>::infinity();
     bool has_published = false;
     for (const auto& pt : front["points"]) {
       const int cx = pt["complexity"].get<int>();

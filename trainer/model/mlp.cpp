@@ -36,7 +36,7 @@ void fit_normalisation(const MatrixF& x, VectorF& mean, VectorF& scale) {
     double sum = 0.0;
     double sum2 = 0.0;
     for (Eigen::Index c = 0; c < x.cols(); ++c) {
-      const double v = x(r, c);
+      const double v = static_cast<double>(x(r, c));
       sum += v;
       sum2 += v * v;
     }

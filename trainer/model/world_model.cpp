@@ -25,7 +25,6 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr int kIbHistory = 30;
 constexpr int kIbObs = 6;  // v, g, h, p, c, f
-constexpr int kIbWindow = kIbHistory * kIbObs;
 constexpr int kCartInputs = 6;                    // sin, cos, theta_dot, rho, rho_dot, force
 constexpr double kMaxForce = 30.0;
 constexpr double kGoal = 0.5;
