@@ -114,12 +114,12 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--live-episodes", c.live_episodes,
                   "live selection: complete episodes a version runs before it is judged against the best earlier "
-                  "one, which is reinstated if better (0: off)")
+                  "one, which is reinstated if better; the search deploys no new version before (0: off)")
       ->capture_default_str();
   cmd->add_option("--live-margin", c.live_margin,
                   "live selection: reinstate when the active version's mean live penalty exceeds the best's by this fraction")
       ->capture_default_str();
-  cmd->add_option("--live-wait", c.live_wait_s, "live selection: seconds to watch the last version after the search")
+  cmd->add_option("--live-wait", c.live_wait_s, "live selection: seconds to wait for a version's live episodes (before the next deployment and after the search)")
       ->capture_default_str();
   cmd->add_option("--until-live-success", c.until_live_success,
                   "cart-pole with --record: after the planned rounds, search on (within --search-seconds, required) "

@@ -646,6 +646,22 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     const auto it = lineage.find(version);
     return it == lineage.end() ? version : it->second;
   };
+  // Live selection judges a version by its own complete episodes: before the search
+  // deploys another, the active one runs `live_episodes` of them (bounded by
+  // live_wait_s), however fast the search is. Returns whether it did.
+  auto await_live_episodes = [&]() {
+    if (!link || cfg.live_episodes <= 0 || !active || g_stop) return false;
+    const std::uint64_t watched = origin_of(active->version);
+    if (exploration_versions.count(watched)) return false;
+    return dds::wait_for(
+        [&] {
+          if (g_stop) return true;
+          const auto by = live_by_policy();
+          const auto it = by.find(watched);
+          return it != by.end() && it->second.episodes >= cfg.live_episodes;
+        },
+        std::chrono::duration<double>(cfg.live_wait_s));
+  };
   auto maybe_reinstate = [&]() {
     if (!link || cfg.live_episodes <= 0 || !active || g_stop) return;
     const auto by = live_by_policy();
@@ -856,6 +872,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
         run.say("trainer: lineage " + std::to_string(lin + 1) + " stalled (F~ " + num(before) + " -> " + num(r.fitness) +
                 "): its next round starts a fresh swarm from its best");
       }
+      if (best && best_fitness > active_fitness + cfg.margin && may_replace_active(round)) await_live_episodes();
       maybe_reinstate();
       maybe_aggregate(round);
       if (best && best_fitness > active_fitness + cfg.margin && may_replace_active(round)) {
@@ -929,10 +946,12 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
               std::to_string(evaluations) + " evaluations, front of " + std::to_string(archive.size()) + ", best F~ " +
               num(best_fitness) + " (complexity " + std::to_string(top.complexity) + "), active F~ " +
               (std::isfinite(active_fitness) ? num(active_fitness) : std::string("none")));
+      const bool replaces = best && (best_fitness > active_fitness + cfg.margin || (simpler && best_fitness >= active_fitness)) &&
+                            may_replace_active(round);
+      if (replaces) await_live_episodes();
       maybe_reinstate();
       maybe_aggregate(round);
-      if (best && (best_fitness > active_fitness + cfg.margin || (simpler && best_fitness >= active_fitness)) &&
-          may_replace_active(round)) {
+      if (replaces) {
         nlohmann::json prov = search_provenance(round);
         prov.update({{"population", cfg.population}, {"generations", cfg.generations}, {"max_rules", cfg.max_rules},
                      {"gp_seed", gp.seed}, {"tune", {{"particles", gp.tune_particles}, {"iterations", gp.tune_iterations}}},
@@ -998,14 +1017,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     run.event("phase", {{"phase", "live_check"}, {"version", watched}, {"episodes", cfg.live_episodes}});
     run.say("trainer: watching v" + std::to_string(watched) + " live for " + std::to_string(cfg.live_episodes) +
             " complete episodes (at most " + num(cfg.live_wait_s) + " s)");
-    dds::wait_for(
-        [&] {
-          if (g_stop) return true;
-          const auto by = live_by_policy();
-          const auto it = by.find(origin_of(watched));
-          return it != by.end() && it->second.episodes >= cfg.live_episodes;
-        },
-        std::chrono::duration<double>(cfg.live_wait_s));
+    await_live_episodes();
     maybe_reinstate();
   }
   if (link) {

@@ -130,8 +130,9 @@ struct TrainerNodeConfig {
   // With live_episodes > 0: when the active version has `live_episodes` complete
   // episodes and its mean penalty exceeds the best searched version's by more than
   // `live_margin` (relative), the better one is published again as a new version
-  // ("reinstated"); after the search the node watches the last version for up to
-  // `live_wait_s` before that check. Off by default: with the demo's handful of
+  // ("reinstated"). Every version is judged so: before the search deploys the next
+  // one, and after the search, the node waits (up to `live_wait_s` each time) until
+  // the active version has run its `live_episodes`. Off by default: with the demo's handful of
   // episodes per version the comparison is decided by the start states, not the
   // policies (docs/notes/node.md).
   int live_episodes = 0;
