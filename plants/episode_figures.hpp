@@ -22,9 +22,9 @@ inline bool held_goal_at_end(std::uint64_t trailing_goal_steps, std::uint64_t ep
 
 struct EpisodeFigures {
   std::uint64_t steps = 0;
-  double ret = 0.0;                  // sum of the rewards
-  std::uint64_t penalty_steps = 0;   // steps with a negative reward
-  std::uint64_t trailing_goal = 0;   // steps in the goal since the last one outside
+  double ret = 0.0;                 // sum of the rewards
+  std::uint64_t penalty_steps = 0;  // steps with a negative reward
+  std::uint64_t trailing_goal = 0;  // steps in the goal since the last one outside
 
   void add(double reward) {
     ++steps;

@@ -2,14 +2,13 @@
 // the demo's report sees them, scored by the plant node's rules.
 #include "hil/recording_follower.hpp"
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "hil/recorder.hpp"
 

@@ -16,7 +16,7 @@
 // observations in the goal covers at least a quarter of it), the rule of the plant
 // node and the demo's report too.
 //
-// Thread contract: not thread-safe; the node calls it under its Link mutex.
+// Thread contract: not thread-safe; the node calls it under its LiveLink mutex.
 // Allocates (maps); bounded: only the last kSeqMemory observation numbers are kept
 // for attributing actions, and only the episodes still open.
 #include <cstdint>

@@ -2,18 +2,15 @@
 
 #include <algorithm>
 #include <atomic>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
-#include <set>
 #include <memory>
-#include <mutex>
+#include <set>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -21,13 +18,9 @@
 #include <vector>
 
 #include "idl/dds_endpoints.hpp"
-#include "idl/policy_msg.hpp"
-#include "idl/topics.hpp"
 #include "plants/dataset/dataset.hpp"
 #include "plants/plant.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
-#include "rt_controller/policy/policy_json.hpp"
-#include "rt_controller/policy/validate.hpp"
 #include "trainer/distributed/distributed_engine.hpp"
 #include "trainer/fgprl/fgprl.hpp"
 #include "trainer/fgprl/tree.hpp"
@@ -36,9 +29,11 @@
 #include "trainer/fpsrl/encoding.hpp"
 #include "trainer/fpsrl/fpsrl.hpp"
 #include "trainer/model/world_model.hpp"
+#include "trainer/node/deployment.hpp"
 #include "trainer/node/exploration.hpp"
+#include "trainer/node/live_link.hpp"
 #include "trainer/node/live_tracker.hpp"
-#include "trainer/node/policy_publisher.hpp"
+#include "trainer/node/run_files.hpp"
 #include "trainer/seeds.hpp"
 
 namespace fuzzyrl::trainer {
@@ -48,206 +43,6 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 std::atomic<bool> g_stop{false};
-
-std::string num(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-// The run folder's log and event stream.
-class RunFiles {
- public:
-  RunFiles(const std::string& dir, TrainerLog log) : dir_(dir), log_(std::move(log)), t0_(Clock::now()) {
-    std::error_code ec;
-    fs::create_directories(fs::path(dir) / "policies", ec);
-    if (ec) throw std::runtime_error("run dir '" + dir + "': cannot create: " + ec.message());
-    text_.open(fs::path(dir) / "trainer.log", std::ios::app);
-    events_.open(fs::path(dir) / "events.jsonl", std::ios::trunc);
-    if (!text_ || !events_) throw std::runtime_error("run dir '" + dir + "': cannot write trainer.log/events.jsonl");
-  }
-  double elapsed() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
-  void say(const std::string& line) {
-    std::lock_guard lock(mutex_);
-    text_ << utc_now() << " " << line << "\n" << std::flush;
-    if (log_) log_(line);
-  }
-  // An event: {"t": seconds since start, "event": name, ...fields}.
-  void event(const std::string& name, nlohmann::json fields = nlohmann::json::object()) {
-    fields["t"] = elapsed();
-    fields["event"] = name;
-    std::lock_guard lock(mutex_);
-    events_ << fields.dump() << "\n" << std::flush;
-  }
-  fs::path path(const std::string& name) const { return fs::path(dir_) / name; }
-
- private:
-  std::string dir_;
-  TrainerLog log_;
-  Clock::time_point t0_;
-  std::mutex mutex_;
-  std::ofstream text_, events_;
-};
-
-struct ObsRecord {
-  std::uint64_t episode;
-  std::vector<double> values;
-  double reward;
-};
-struct ActRecord {
-  std::vector<double> values;
-  std::uint64_t version;
-  bool hold;
-};
-
-// The node's DDS side: policy writer, status reader, policy reader (what is live
-// before we publish), observation/action readers for recording.
-class Link {
- public:
-  // Every observation and action feeds the LiveTracker; while set_recording(true)
-  // they are also kept for the data set.
-  Link(int domain, const std::string& plant)
-      : node_(domain, "fuzzyrl-trainer", dds::Role::kTrainer), deploy_(node_, plant, [] { return g_stop.load(); }) {
-    node_.make_reader<msg::Policy>(dds::kPolicyTopic, dds::qos::kPolicyReader, [this](const msg::Policy& p) {
-      std::lock_guard lock(mutex_);
-      if (!published_any_) latest_policy_ = p;
-    });
-    node_.make_reader<msg::Observation>(dds::observation_topic(plant), dds::qos::kObservationRecorder,
-                                        [this](const msg::Observation& o) {
-                                          std::lock_guard lock(mutex_);
-                                          live_.on_observation(o.seq(), o.episode(), o.reward());
-                                          if (!recording_.load()) return;
-                                          obs_[o.seq()] = {o.episode(),
-                                                           std::vector<double>(o.values().begin(),
-                                                                               o.values().begin() + std::min<std::size_t>(o.n_values(), o.values().size())),
-                                                           o.reward()};
-                                        });
-    node_.make_reader<msg::Action>(dds::action_topic(plant), dds::qos::kActionRecorder,
-                                   [this](const msg::Action& a) {
-                                     std::lock_guard lock(mutex_);
-                                     live_.on_action(a.obs_seq(), a.policy_version());
-                                     if (!recording_.load()) return;
-                                     // The first answer to an observation is the one the plant took.
-                                     acts_.emplace(a.obs_seq(),
-                                                   ActRecord{std::vector<double>(a.values().begin(),
-                                                                                 a.values().begin() + std::min<std::size_t>(a.n_values(), a.values().size())),
-                                                             a.policy_version(), a.hold()});
-                                   });
-  }
-
-  bool wait_controller(double timeout_s) { return deploy_.wait_controller(timeout_s); }
-  bool wait_first_status(double timeout_s) { return deploy_.wait_first_status(timeout_s); }
-  std::optional<msg::ControllerStatus> status() { return deploy_.status(); }
-  std::optional<msg::Policy> latest_policy() {
-    std::lock_guard lock(mutex_);
-    return latest_policy_;
-  }
-
-  void publish(const policy::Policy& p) {
-    mark_published();
-    deploy_.publish(p);
-  }
-  dds::ShadowGate run_shadow(const policy::Policy& p, const dds::ShadowCriteria& criteria) {
-    mark_published();
-    return deploy_.run_shadow(p, criteria);
-  }
-  // "live", "rejected: reason" or "unconfirmed: ..." once the status settles.
-  std::string confirm(std::uint64_t version, double timeout_s) { return deploy_.confirm(version, timeout_s); }
-
-  void set_recording(bool on) { recording_.store(on); }
-  void take(std::map<std::uint64_t, ObsRecord>& obs, std::map<std::uint64_t, ActRecord>& acts) {
-    std::lock_guard lock(mutex_);
-    obs.swap(obs_);
-    acts.swap(acts_);
-  }
-  std::size_t observations() {
-    std::lock_guard lock(mutex_);
-    return obs_.size();
-  }
-  std::map<std::uint64_t, LiveTracker::Stats> live_stats() {
-    std::lock_guard lock(mutex_);
-    return live_.stats();
-  }
-
- private:
-  void mark_published() {
-    std::lock_guard lock(mutex_);
-    published_any_ = true;
-  }
-
-  std::mutex mutex_;
-  std::optional<msg::Policy> latest_policy_;
-  bool published_any_ = false;
-  std::atomic<bool> recording_{false};
-  LiveTracker live_;
-  std::map<std::uint64_t, ObsRecord> obs_;
-  std::map<std::uint64_t, ActRecord> acts_;
-  dds::DdsNode node_;  // after the state its listeners use: its entities go first
-  trainer::PolicyPublisher deploy_;
-};
-
-// Transitions (obs k, action answering k by `version`, obs k+1 of the same episode)
-// as data set CSV. Returns {rows, trajectories}.
-// Per observation value, the [low, high] a transition must stay inside (both ends).
-using ObservationBox = std::vector<std::pair<double, double>>;
-
-std::pair<std::size_t, std::size_t> write_transitions(const plants::Plant& plant,
-                                                      const std::map<std::uint64_t, ObsRecord>& obs,
-                                                      const std::map<std::uint64_t, ActRecord>& acts,
-                                                      const std::set<std::uint64_t>& versions, const std::string& path,
-                                                      const ObservationBox* box = nullptr) {
-  std::ofstream out(path, std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot write '" + path + "'");
-  const auto cols = plants::dataset_columns(plant);
-  for (std::size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
-  out << "\n";
-  const std::size_t n_obs = plant.observation_names().size();
-  const std::size_t n_act = plant.action_names().size();
-  std::size_t rows = 0, trajs = 0, step = 0;
-  std::optional<std::uint64_t> prev_seq;
-  for (const auto& [seq, o] : obs) {
-    const auto next = obs.find(seq + 1);
-    const auto act = acts.find(seq);
-    if (next == obs.end() || act == acts.end()) continue;
-    const ActRecord& a = act->second;
-    if (!versions.count(a.version) || a.hold || a.values.size() < n_act) continue;
-    if (next->second.episode != o.episode || o.values.size() < n_obs || next->second.values.size() < n_obs) continue;
-    if (box) {
-      bool inside = true;
-      for (std::size_t j = 0; j < n_obs && j < box->size(); ++j) {
-        for (const double x : {o.values[j], next->second.values[j]}) inside = inside && x >= (*box)[j].first && x <= (*box)[j].second;
-      }
-      if (!inside) continue;
-    }
-    bool finite = std::isfinite(next->second.reward);
-    for (std::size_t j = 0; j < n_obs; ++j) finite = finite && std::isfinite(o.values[j]) && std::isfinite(next->second.values[j]);
-    for (std::size_t j = 0; j < n_act; ++j) finite = finite && std::isfinite(a.values[j]);
-    if (!finite) continue;
-    if (!prev_seq || *prev_seq + 1 != seq) {
-      ++trajs;
-      step = 0;
-    }
-    out << (trajs - 1) << "," << step;
-    for (std::size_t j = 0; j < n_obs; ++j) out << "," << num(o.values[j]);
-    for (std::size_t j = 0; j < n_act; ++j) out << "," << num(a.values[j]);
-    for (std::size_t j = 0; j < n_obs; ++j) out << "," << num(next->second.values[j]);
-    out << "," << num(next->second.reward) << "\n";
-    ++rows;
-    ++step;
-    prev_seq = seq;
-  }
-  if (!out) throw std::runtime_error("write failed: '" + path + "'");
-  return {rows, trajs};
-}
 
 // FPSRL's layout: cart-pole `rules` rules over all four inputs; IB one rule base per
 // action over the first `top` (0 = all) features of its list in `features_path`.
@@ -365,107 +160,12 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   if (cfg.method == "fpsrl") (void)node_fpsrl_layout(cfg, spec, false);  // a bad features file fails now, not after training
   nlohmann::json summary{{"plant", cfg.plant}, {"method", cfg.method}, {"optimizer", cfg.optimizer}, {"seed", cfg.seed},
                          {"run_dir", cfg.run_dir}, {"margin", cfg.margin}};
-  nlohmann::json published = nlohmann::json::array();
   run.say("trainer: plant " + cfg.plant + ", method " + cfg.method + ", run dir " + cfg.run_dir + ", domain " +
           std::to_string(cfg.domain));
 
-  std::unique_ptr<Link> link;
-  std::uint64_t next_version = 1;
-  std::optional<policy::Policy> active;  // what the controller runs, if known
-  if (cfg.publish) {
-    run.event("phase", {{"phase", "discovery"}});
-    link = std::make_unique<Link>(cfg.domain, cfg.plant);
-    if (!link->wait_controller(cfg.discovery_timeout_s)) {
-      if (g_stop) throw std::runtime_error("stopped");
-      throw std::runtime_error("no controller appeared on domain " + std::to_string(cfg.domain) + " within " +
-                               num(cfg.discovery_timeout_s) + " s (topic '" + dds::kPolicyTopic +
-                               "' has no reader or '" + dds::kControllerStatusTopic + "' no writer)");
-    }
-    link->wait_first_status(5.0);
-    // Versions must increase: start above whatever is live or was last published.
-    const auto s = link->status();
-    if (s) next_version = std::max(next_version, s->active_version() + 1);
-    if (s) next_version = std::max(next_version, s->last_rejected_version() + 1);
-    if (const auto lp = link->latest_policy()) {
-      next_version = std::max(next_version, lp->version() + 1);
-      if (s && lp->version() == s->active_version()) {
-        try {
-          active = dds::from_msg(*lp);
-          policy::validate(*active, spec);
-        } catch (const std::exception&) {
-          active.reset();
-        }
-      }
-    }
-    run.say("trainer: controller found (active version " + (s ? std::to_string(s->active_version()) : std::string("?")) +
-            "), next version " + std::to_string(next_version));
-  }
-
-  // Live selection's memory: every published version's policy and model fitness, and
-  // which version's policy it runs (a reinstated version runs an older one's).
-  std::map<std::uint64_t, policy::Policy> policy_of;
-  std::map<std::uint64_t, std::uint64_t> lineage;
-  std::map<std::uint64_t, double> model_fitness_of;
-  std::set<std::uint64_t> exploration_versions;
-  // Publishes p (version set here), waits for the controller's verdict, and writes
-  // the policy and its provenance to the run folder.
-  auto publish = [&](policy::Policy p, nlohmann::json prov) -> std::string {
-    p.version = next_version++;
-    policy_of[p.version] = p;
-    lineage[p.version] = p.version;
-    if (prov.contains("model_fitness")) model_fitness_of[p.version] = prov["model_fitness"].get<double>();
-    if (prov.value("method", "") == "exploration") exploration_versions.insert(p.version);
-    prov["version"] = p.version;
-    prov["published_utc"] = utc_now();
-    // The message carries a compact provenance (the IDL bounds it to 1024 characters).
-    nlohmann::json compact{{"method", prov.value("method", "")}, {"seed", prov.value("seed", 0)},
-                           {"model_fitness", prov.value("model_fitness", 0.0)},
-                           {"evaluations", prov.value("evaluations", 0)},
-                           {"complexity", policy::complexity(p)},
-                           {"data", fs::path(prov.value("data", "")).filename().string()},
-                           {"model", fs::path(prov.value("model", "")).filename().string()}};
-    if (prov.contains("model_states")) compact["model_states"] = prov["model_states"];
-    p.provenance_json = compact.dump();
-    std::string outcome = "offline";
-    if (link) {
-      // Shadow first, when there is an active policy to run beside (the exploration
-      // policy is the first to act and has nothing to be compared with).
-      const auto status = link->status();
-      const bool via_shadow = cfg.shadow_first && prov.value("method", "") != "exploration" && status &&
-                              status->active_version() != 0;
-      bool promote = true;
-      if (via_shadow) {
-        run.event("shadow", {{"version", p.version}, {"min_cycles", cfg.shadow.min_cycles}});
-        const dds::ShadowGate gate = link->run_shadow(p, cfg.shadow);
-        prov["shadow"] = shadow_report(gate);
-        run.event("shadow_verdict", {{"version", p.version}, {"shadow", prov["shadow"]}});
-        run.say("trainer: version " + std::to_string(p.version) + " in shadow: " + gate.reason());
-        promote = gate.verdict() == dds::ShadowGate::Verdict::kPassed;
-        if (!promote) outcome = "shadow failed: " + gate.reason();
-      }
-      if (promote) {
-        link->publish(p);
-        run.event("published", {{"version", p.version}, {"model_fitness", prov.value("model_fitness", 0.0)},
-                                {"method", prov.value("method", "")}});
-        outcome = link->confirm(p.version, cfg.confirm_timeout_s);
-      }
-    }
-    prov["outcome"] = outcome;
-    const std::string base = "policies/v" + std::to_string(p.version);
-    policy::write_policy_file(p, run.path(base + ".json").string());
-    std::ofstream(run.path(base + ".provenance.json")) << prov.dump(2) << "\n";
-    nlohmann::json entry{{"version", p.version}, {"outcome", outcome}, {"policy", base + ".json"},
-                         {"method", prov.value("method", "")}, {"complexity", policy::complexity(p)}};
-    if (prov.contains("model_fitness")) entry["model_fitness"] = prov["model_fitness"];
-    if (prov.contains("model_states")) entry["model_states"] = prov["model_states"];
-    if (prov.contains("evaluations")) entry["evaluations"] = prov["evaluations"];
-    if (prov.contains("shadow")) entry["shadow"] = prov["shadow"];
-    published.push_back(entry);
-    run.event(outcome == "live" ? "live" : "not_live", {{"version", p.version}, {"outcome", outcome}});
-    run.say("trainer: version " + std::to_string(p.version) + " (" + prov.value("method", "") + "): " + outcome);
-    if (outcome == "live") active = p;
-    return outcome;
-  };
+  Deployment deploy(cfg, spec, run, [] { return g_stop.load(); });
+  deploy.discover();
+  LiveLink* const link = deploy.link();  // null offline
 
   // ---- 1. data ----
   std::string data_path = run.path("data.csv").string();
@@ -479,11 +179,11 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     // Recording starts before the swap so no transition of the new version is missed;
     // only actions tagged with the exploration version are kept.
     link->set_recording(true);
-    const std::string outcome = publish(explore, {{"method", "exploration"}, {"seed", cfg.seed},
+    const std::string outcome = deploy.publish(explore, {{"method", "exploration"}, {"seed", cfg.seed},
                                                   {"exploration", cfg.exploration},
                                                   {"note", exploration_note(cfg.exploration)}});
     if (outcome != "live") throw std::runtime_error("the exploration policy did not go live: " + outcome);
-    explore_version = active->version;
+    explore_version = deploy.active()->version;
     run.say("trainer: recording " + num(cfg.record_seconds) + " s of exploration from the topics");
     run.event("phase", {{"phase", "record"}, {"seconds", cfg.record_seconds}});
     const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(cfg.record_seconds));
@@ -577,9 +277,9 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     return r.fitness;
   };
   double active_fitness = -std::numeric_limits<double>::infinity();
-  if (active) {
-    active_fitness = model_fitness(*active);
-    run.say("trainer: active policy v" + std::to_string(active->version) + " has model fitness " + num(active_fitness));
+  if (deploy.active()) {
+    active_fitness = model_fitness(*deploy.active());
+    run.say("trainer: active policy v" + std::to_string(deploy.active()->version) + " has model fitness " + num(active_fitness));
   }
   summary["active_model_fitness_at_start"] = std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr);
 
@@ -620,79 +320,14 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
                           {"data_rows", data.rows},
                           {"data_fingerprint", std::to_string(dataset_fingerprint(data))}, {"model", model_path},
                           {"fitness", fitness},
-                          {"previous_version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)},
+                          {"previous_version", deploy.active() ? nlohmann::json(deploy.active()->version) : nlohmann::json(nullptr)},
                           {"previous_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}};
   };
-  // Live selection: the live penalty of each version (by the policy it runs) over its
-  // complete episodes; when the active version has run `live_episodes` of them and is
-  // worse than the best searched version by more than `live_margin` (relative), that
-  // version is published again under a new number ("reinstated"). The model-fitness bar
-  // a new candidate must clear stays where the last search result set it, so the
-  // search does not republish what just lost live.
-  nlohmann::json reinstated = nlohmann::json::array();
-  auto live_by_policy = [&]() {
-    std::map<std::uint64_t, LiveTracker::Stats> by;
-    std::map<std::uint64_t, double> sums;
-    for (const auto& [version, st] : link->live_stats()) {
-      const auto it = lineage.find(version);
-      if (it == lineage.end()) continue;  // not ours (before the node started, or HOLD's 0)
-      by[it->second].episodes += st.episodes;
-      sums[it->second] += st.mean_penalty * st.episodes;
-    }
-    for (auto& [origin, st] : by) st.mean_penalty = sums[origin] / st.episodes;
-    return by;
-  };
-  auto origin_of = [&](std::uint64_t version) {
-    const auto it = lineage.find(version);
-    return it == lineage.end() ? version : it->second;
-  };
-  // Live selection judges a version by its own complete episodes: before the search
-  // deploys another, the active one runs `live_episodes` of them (bounded by
-  // live_wait_s), however fast the search is. Returns whether it did.
-  auto await_live_episodes = [&]() {
-    if (!link || cfg.live_episodes <= 0 || !active || g_stop) return false;
-    const std::uint64_t watched = origin_of(active->version);
-    if (exploration_versions.count(watched)) return false;
-    return dds::wait_for(
-        [&] {
-          if (g_stop) return true;
-          const auto by = live_by_policy();
-          const auto it = by.find(watched);
-          return it != by.end() && it->second.episodes >= cfg.live_episodes;
-        },
-        std::chrono::duration<double>(cfg.live_wait_s));
-  };
-  auto maybe_reinstate = [&]() {
-    if (!link || cfg.live_episodes <= 0 || !active || g_stop) return;
-    const auto by = live_by_policy();
-    const std::uint64_t current = origin_of(active->version);
-    const auto cur = by.find(current);
-    if (cur == by.end() || cur->second.episodes < cfg.live_episodes) return;
-    std::optional<std::uint64_t> best_live;
-    for (const auto& [origin, st] : by) {
-      if (exploration_versions.count(origin) || st.episodes < cfg.live_episodes) continue;
-      if (!best_live || st.mean_penalty < by.at(*best_live).mean_penalty) best_live = origin;
-    }
-    if (!best_live || *best_live == current) return;
-    const auto& winner = by.at(*best_live);
-    if (!(cur->second.mean_penalty > winner.mean_penalty * (1.0 + cfg.live_margin))) return;
-    run.say("trainer: v" + std::to_string(active->version) + " runs worse live (mean penalty " +
-            num(cur->second.mean_penalty) + " over " + std::to_string(cur->second.episodes) + " episodes) than v" +
-            std::to_string(*best_live) + " (" + num(winner.mean_penalty) + " over " + std::to_string(winner.episodes) +
-            "): reinstating v" + std::to_string(*best_live));
-    nlohmann::json prov{{"method", "reinstated"}, {"seed", cfg.seed}, {"reinstates", *best_live},
-                        {"replaces", active->version}, {"evaluations", evaluations},
-                        {"live_penalty", winner.mean_penalty}, {"live_episodes", winner.episodes},
-                        {"replaced_live_penalty", cur->second.mean_penalty},
-                        {"replaced_live_episodes", cur->second.episodes}, {"data", data_path}, {"model", model_path}};
-    if (model_fitness_of.count(*best_live)) prov["model_fitness"] = model_fitness_of[*best_live];
-    const std::uint64_t version = next_version;
-    const std::string outcome = publish(policy_of.at(*best_live), prov);
-    lineage[version] = *best_live;
-    reinstated.push_back({{"version", version}, {"reinstates", *best_live}, {"replaces", prov["replaces"]},
-                          {"live_penalty", winner.mean_penalty}, {"replaced_live_penalty", cur->second.mean_penalty},
-                          {"outcome", outcome}});
-    run.event("reinstated", reinstated.back());
+  // Live selection (deployment.hpp): the model-fitness bar a new candidate must clear
+  // stays where the last search result set it, so the search does not republish what
+  // a reinstatement just replaced.
+  auto reinstate_context = [&] {
+    return nlohmann::json{{"evaluations", evaluations}, {"data", data_path}, {"model", model_path}};
   };
   // Data aggregation (beyond the paper): every `aggregate_every` rounds the transitions
   // recorded under the exploration and every searched version (inside the exploration's
@@ -715,7 +350,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     all_obs.merge(obs);
     all_acts.merge(acts);
     std::set<std::uint64_t> versions{*explore_version};
-    for (const auto& [version, origin] : lineage) versions.insert(version);
+    for (const auto& [version, origin] : deploy.lineage()) versions.insert(version);
     const std::string path = run.path("data_r" + std::to_string(round + 1) + ".csv").string();
     const auto [rows, trajs] = write_transitions(*plant, all_obs, all_acts, versions, path, &explore_box);
     plants::Dataset aggregated = plants::read_dataset(path);
@@ -749,7 +384,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     } else if (best) {
       best_fitness = model_fitness(*best);
     }
-    if (active && !exploration_versions.count(origin_of(active->version))) active_fitness = model_fitness(*active);
+    if (deploy.active() && !deploy.is_exploration(deploy.active()->version)) active_fitness = model_fitness(*deploy.active());
     aggregations.push_back({{"round", round + 1}, {"rows", rows}, {"trajectories", trajs}, {"data", path},
                             {"model", model_path}, {"model_seconds", run.elapsed() - t0},
                             {"best_model_fitness_before", old_best}, {"best_model_fitness_after", best_fitness},
@@ -763,14 +398,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   // Whether to run round `round` (0-based): the planned rounds, then, with
   // until_live_success, more while the active version has not held the goal in its
   // newest live episodes. Within search_seconds either way.
-  // The active version's live figures; nullopt for no link, no version, or the exploration.
-  auto active_live = [&]() -> std::optional<LiveTracker::Stats> {
-    if (!link || !active || exploration_versions.count(origin_of(active->version))) return std::nullopt;
-    const auto by = link->live_stats();
-    const auto it = by.find(active->version);
-    return it == by.end() ? LiveTracker::Stats{} : it->second;
-  };
-  auto live_goal_streak = [&]() { return active_live().value_or(LiveTracker::Stats{}).success_streak; };
+  auto live_goal_streak = [&]() { return deploy.active_live().value_or(LiveTracker::Stats{}).success_streak; };
   auto another_round = [&](int round) {
     if (g_stop) return false;
     if (cfg.search_seconds > 0 && run.elapsed() - t_search >= cfg.search_seconds) return false;
@@ -779,7 +407,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     if (live_goal_streak() >= cfg.until_live_success) return false;
     if (round == cfg.rounds) {
       run.event("phase", {{"phase", "search_until_live_success"}, {"episodes", cfg.until_live_success},
-                          {"version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)}});
+                          {"version", deploy.active() ? nlohmann::json(deploy.active()->version) : nlohmann::json(nullptr)}});
       run.say("trainer: the planned rounds are done; searching on until the active version holds the goal in " +
               std::to_string(cfg.until_live_success) + " live episodes in a row (at most " +
               num(cfg.search_seconds) + " s of search in all)");
@@ -793,7 +421,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   // versions, none with 5 episodes).
   auto may_replace_active = [&](int round) {
     if (round < cfg.rounds) return true;
-    const std::optional<LiveTracker::Stats> live = active_live();
+    const std::optional<LiveTracker::Stats> live = deploy.active_live();
     return !live || (live->episodes > 0 && live->success_streak == 0);
   };
   // Which lineage a round continues: the extra rounds' own (fresh_extra_swarm), in
@@ -805,7 +433,16 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     return static_cast<std::size_t>(std::max_element(lineage_fitness.begin(), planned_end) - lineage_fitness.begin());
   };
   auto round_label = [&](int round) {
-    return std::to_string(round + 1) + (round < cfg.rounds ? "/" + std::to_string(cfg.rounds) : std::string(" (extra)"));
+    // Appended piece by piece: GCC 12 reports `"/" + std::string` inlined here as an
+    // overlapping memcpy (-Wrestrict, GCC bug 105329).
+    std::string label = std::to_string(round + 1);
+    if (round < cfg.rounds) {
+      label += '/';
+      label += std::to_string(cfg.rounds);
+    } else {
+      label += " (extra)";
+    }
+    return label;
   };
   nlohmann::json front_points = nlohmann::json::array();  // every member of the final front (fgprl)
   if (cfg.method == "fpsrl") {
@@ -872,8 +509,8 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
         run.say("trainer: lineage " + std::to_string(lin + 1) + " stalled (F~ " + num(before) + " -> " + num(r.fitness) +
                 "): its next round starts a fresh swarm from its best");
       }
-      if (best && best_fitness > active_fitness + cfg.margin && may_replace_active(round)) await_live_episodes();
-      maybe_reinstate();
+      if (best && best_fitness > active_fitness + cfg.margin && may_replace_active(round)) deploy.await_live_episodes();
+      deploy.maybe_reinstate(reinstate_context());
       maybe_aggregate(round);
       if (best && best_fitness > active_fitness + cfg.margin && may_replace_active(round)) {
         nlohmann::json prov = search_provenance(round);
@@ -881,7 +518,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
                      {"lineages", cfg.lineages}, {"best_lineage_after", cfg.best_lineage_after},
                      {"fresh_extra_swarm", cfg.fresh_extra_swarm},
                      {"restart_stalled", cfg.restart_stalled}});
-        const std::string outcome = publish(*best, prov);
+        const std::string outcome = deploy.publish(*best, prov);
         if (outcome == "live" || !link) active_fitness = best_fitness;
       }
     }
@@ -948,16 +585,16 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
               (std::isfinite(active_fitness) ? num(active_fitness) : std::string("none")));
       const bool replaces = best && (best_fitness > active_fitness + cfg.margin || (simpler && best_fitness >= active_fitness)) &&
                             may_replace_active(round);
-      if (replaces) await_live_episodes();
-      maybe_reinstate();
+      if (replaces) deploy.await_live_episodes();
+      deploy.maybe_reinstate(reinstate_context());
       maybe_aggregate(round);
       if (replaces) {
         nlohmann::json prov = search_provenance(round);
         prov.update({{"population", cfg.population}, {"generations", cfg.generations}, {"max_rules", cfg.max_rules},
                      {"gp_seed", gp.seed}, {"tune", {{"particles", gp.tune_particles}, {"iterations", gp.tune_iterations}}},
                      {"front_size", archive.size()}, {"complexity", top.complexity}});
-        const std::uint64_t version = next_version;
-        const std::string outcome = publish(*best, prov);
+        const std::uint64_t version = deploy.next_version();
+        const std::string outcome = deploy.publish(*best, prov);
         published_points.push_back({top.complexity, top.fitness, version});
         if (outcome == "live" || !link) active_fitness = best_fitness;
       }
@@ -980,9 +617,9 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     // meanwhile. Bounded: at most N - streak more episodes, within live_wait_s.
     bool met_after_search_time = false;
     if (const int streak = live_goal_streak(); !g_stop && streak > 0 && streak < cfg.until_live_success) {
-      run.event("phase", {{"phase", "finish_live_streak"}, {"version", active->version}, {"streak", streak},
+      run.event("phase", {{"phase", "finish_live_streak"}, {"version", deploy.active()->version}, {"streak", streak},
                           {"episodes", cfg.until_live_success}});
-      run.say("trainer: search time is up with v" + std::to_string(active->version) + " on a streak of " +
+      run.say("trainer: search time is up with v" + std::to_string(deploy.active()->version) + " on a streak of " +
               std::to_string(streak) + " held episodes; watching it to the end of its streak (at most " +
               num(cfg.live_wait_s) + " s)");
       dds::wait_for(
@@ -996,12 +633,12 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     const int streak = live_goal_streak();
     const bool met = streak >= cfg.until_live_success;
     const nlohmann::json live_goal{{"episodes", cfg.until_live_success}, {"met", met}, {"streak", streak},
-                 {"version", active ? nlohmann::json(active->version) : nlohmann::json(nullptr)},
+                 {"version", deploy.active() ? nlohmann::json(deploy.active()->version) : nlohmann::json(nullptr)},
                  {"extra_rounds", std::max(0, rounds_done - cfg.rounds)},
                  {"met_after_search_time", met_after_search_time}};
     run.event("live_goal", live_goal);
     run.say(std::string("trainer: ") +
-            (met ? "v" + std::to_string(active->version) + " held the goal in its last " + std::to_string(streak) +
+            (met ? "v" + std::to_string(deploy.active()->version) + " held the goal in its last " + std::to_string(streak) +
                        " live episodes"
                  : "the goal was not held in " + std::to_string(cfg.until_live_success) +
                        " live episodes in a row within the search time (active version's streak " +
@@ -1012,23 +649,23 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
 
   // The last search result has had no live episodes yet: watch it (bounded), then
   // the same check once more.
-  if (link && cfg.live_episodes > 0 && active && !g_stop && !exploration_versions.count(origin_of(active->version))) {
-    const std::uint64_t watched = active->version;
+  if (link && cfg.live_episodes > 0 && deploy.active() && !g_stop && !deploy.is_exploration(deploy.active()->version)) {
+    const std::uint64_t watched = deploy.active()->version;
     run.event("phase", {{"phase", "live_check"}, {"version", watched}, {"episodes", cfg.live_episodes}});
     run.say("trainer: watching v" + std::to_string(watched) + " live for " + std::to_string(cfg.live_episodes) +
             " complete episodes (at most " + num(cfg.live_wait_s) + " s)");
-    await_live_episodes();
-    maybe_reinstate();
+    deploy.await_live_episodes();
+    deploy.maybe_reinstate(reinstate_context());
   }
   if (link) {
     // By the version whose policy ran (a reinstated version counts under that one).
     nlohmann::json live = nlohmann::json::object();
-    for (const auto& [origin, st] : live_by_policy()) {
+    for (const auto& [origin, st] : deploy.live_by_policy()) {
       live[std::to_string(origin)] = {{"episodes", st.episodes}, {"mean_penalty", st.mean_penalty}};
     }
     summary["live"] = live;
     if (cfg.aggregate_every > 0) summary["aggregations"] = aggregations;
-    summary["reinstated"] = reinstated;
+    summary["reinstated"] = deploy.reinstated();
   }
 
   // ---- 4. front and summary ----
@@ -1038,12 +675,12 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   if (cfg.method == "fgprl") {
     front = front_points;
   } else {
-    for (const auto& p : published) {
+    for (const auto& p : deploy.published()) {
       if (p.contains("model_fitness")) front.push_back({{"version", p["version"]}, {"complexity", p["complexity"]}, {"model_fitness", p["model_fitness"]}});
     }
   }
   std::ofstream(run.path("front.json")) << nlohmann::json{{"format", "fuzzyrl.front"}, {"format_version", 1}, {"plant", cfg.plant}, {"method", cfg.method}, {"points", front}}.dump(2) << "\n";
-  summary["published"] = published;
+  summary["published"] = deploy.published();
   summary["evaluations"] = evaluations;
   summary["pruned_evaluations"] = pruned_by_earlier_engines + engine->pruned_evaluations();
   distributed::RankStats ranks = ranks_of_earlier_engines;
@@ -1053,16 +690,16 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   if (cfg.method == "fpsrl") summary["restarts"] = restarts;
   summary["search_seconds"] = run.elapsed() - t_search;
   summary["best_model_fitness"] = std::isfinite(best_fitness) ? nlohmann::json(best_fitness) : nlohmann::json(nullptr);
-  summary["active_version"] = active ? nlohmann::json(active->version) : nlohmann::json(nullptr);
+  summary["active_version"] = deploy.active() ? nlohmann::json(deploy.active()->version) : nlohmann::json(nullptr);
   if (explore_version) summary["exploration_version"] = *explore_version;
   int swaps = 0;
-  for (const auto& p : published) swaps += (p["outcome"] == "live" && p["method"] != "exploration") ? 1 : 0;
+  for (const auto& p : deploy.published()) swaps += (p["outcome"] == "live" && p["method"] != "exploration") ? 1 : 0;
   summary["swaps"] = swaps;
   summary["seconds"] = run.elapsed();
   summary["stopped"] = g_stop.load();
   std::ofstream(run.path("summary.json")) << summary.dump(2) << "\n";
   run.event("done", {{"swaps", swaps}, {"evaluations", evaluations}});
-  run.say("trainer: done: " + std::to_string(published.size()) + " published, " + std::to_string(swaps) +
+  run.say("trainer: done: " + std::to_string(deploy.published().size()) + " published, " + std::to_string(swaps) +
           " swaps, " + std::to_string(evaluations) + " evaluations");
   return summary;
 }
