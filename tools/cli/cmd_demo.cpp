@@ -196,18 +196,19 @@ DemoPlan ib_plan(bool quick, const std::string& method) {
   p.episode_steps = 100;
   // The live starts differ only in the reset's noise (c and f within a few units), so
   // the model's rollouts from them nearly agree: from 10 of them FGPRL found the same
-  // policies as from 50, five times faster (docs/notes/node.md).
-  p.states = 10;
+  // policies as from 50, five times faster. FPSRL's last versions carried over better
+  // from 50 (docs/notes/node.md).
+  p.states = method == "fpsrl" ? 50 : 10;
   p.horizon = 100;
   // FPSRL (the default): the paper's IB structure, 2 rules per action on the first 2
-  // features of each PSO-P + AMIFS list (complexity 129), 5 rounds of 100 x 20
-  // (10,000 evaluations, about 2 minutes on two cores). From live starts it beat the
-  // hold on the real IB by 10-13 % where FGPRL's deeper trees, at the same budget,
-  // exploited the model and ranged from -9 to +5 % (docs/notes/node.md).
+  // features of each PSO-P + AMIFS list (complexity 129), 5 rounds of 100 x 100
+  // (50,000 evaluations, about a minute of search on two cores). From live starts it
+  // beat the hold on the real IB by 7-13 % where FGPRL's deeper trees, at a tenth of
+  // the budget, exploited the model and ranged from -9 to +5 % (docs/notes/node.md).
   p.rules = 2;
   p.features_top = 2;
   p.particles = 100;
-  p.iterations = 20;
+  p.iterations = 100;
   p.rounds = method == "fpsrl" ? 5 : 6;
   // Live selection: a version that runs more than 2 % worse live than an earlier one
   // (each over 5 or more episodes; an episode's spread is about 0.6 % of its return)
@@ -235,6 +236,7 @@ DemoPlan ib_plan(bool quick, const std::string& method) {
     p.generations = 4;
     p.particles = 20;
     p.iterations = 5;
+    p.states = 10;
     p.feature_states = 100;
     p.rounds = 2;
     p.search_s = 60;
