@@ -222,6 +222,9 @@ TEST(IntegrationDemo, IbQuickDemoSwapsAnFpsrlPolicyLive) {
   ASSERT_TRUE(live.is_object()) << report.dump(2);
   EXPECT_EQ(live["final"]["version"].get<std::uint64_t>(), final_version);
   EXPECT_EQ(live["hold"]["version"].get<std::uint64_t>(), 0U);
+  // The trainer starts only after the hold's own episodes (the quick plan: 2), however
+  // fast its search deploys.
+  EXPECT_GE(live["hold"]["episodes"].get<int>(), 2) << live.dump();
   for (const char* side : {"hold", "final"}) {
     EXPECT_GE(live[side]["episodes"].get<int>(), 1) << side;
     EXPECT_LT(live[side]["mean_return"].get<double>(), 0.0) << side;
