@@ -49,9 +49,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hil/recording_follower.hpp"
 #include "idl/dds_endpoints.hpp"
 #include "idl/dds_participant.hpp"
-#include "hil/recording_follower.hpp"
 #include "idl/topics.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/policy.hpp"
@@ -203,7 +203,7 @@ DemoPlan ib_plan(bool quick, const std::string& method) {
   // FPSRL (the default): the paper's IB structure, 2 rules per action on the first 2
   // features of each PSO-P + AMIFS list (complexity 129), 5 rounds of 100 x 100
   // (50,000 evaluations, about a minute of search on two cores). From live starts it
-  // beat the hold on the real IB by 7-13 % where FGPRL's deeper trees, at a tenth of
+  // beat the hold on the real IB by 7-13 % where FGPRL's deeper trees, at a fifth of
   // the budget, exploited the model and ranged from -9 to +5 % (docs/notes/node.md).
   p.rules = 2;
   p.features_top = 2;
