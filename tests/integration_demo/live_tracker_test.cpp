@@ -74,6 +74,19 @@ TEST(TrainerLiveTracker, AnEpisodeHoldsTheGoalWhenItsLastQuarterIsInIt) {
   EXPECT_FALSE(plants::held_goal_at_end(0, 0));
 }
 
+TEST(TrainerLiveTracker, OneLongerEpisodeDoesNotExcludeTheOthers) {
+  LiveTracker t;
+  std::uint64_t seq = 0;
+  feed(t, seq, 1, 101, 50, 2);
+  feed(t, seq, 2, 102, 50, 2);  // an observation seen twice: left out itself
+  feed(t, seq, 3, 101, 30, 2);
+  feed(t, seq, 4, 101, 0, 2);   // still open
+  const auto s = t.stats();
+  ASSERT_EQ(s.count(2), 1u);
+  EXPECT_EQ(s.at(2).episodes, 2);
+  EXPECT_DOUBLE_EQ(s.at(2).mean_penalty, 40.0);
+}
+
 TEST(TrainerLiveTracker, UnansweredEpisodesAndLateActionsCountForNone) {
   LiveTracker t;
   std::uint64_t seq = 0;

@@ -31,8 +31,20 @@ void LiveTracker::on_action(std::uint64_t obs_seq, std::uint64_t version) {
 }
 
 std::map<std::uint64_t, LiveTracker::Stats> LiveTracker::stats() const {
+  // The full length is the most common one among complete episodes (on a tie the
+  // longer): shorter ones are the episode in progress when tracking began and episodes
+  // cut short by a reset command; a single longer one (an observation seen twice) must
+  // not exclude all the others, as taking the longest would.
+  std::map<std::uint64_t, int> lengths;
+  for (const Episode& e : done_) ++lengths[e.figures.steps];
   std::uint64_t full = 0;
-  for (const Episode& e : done_) full = std::max(full, e.figures.steps);
+  int most = 0;
+  for (const auto& [length, count] : lengths) {
+    if (count >= most) {
+      full = length;
+      most = count;
+    }
+  }
   std::map<std::uint64_t, Stats> out;
   std::map<std::uint64_t, double> sums;
   for (const Episode& e : done_) {

@@ -8,9 +8,10 @@
 // version of an episode is the policy_version of the actions answering its
 // observations; an episode answered by two versions (a swap, or HOLD's version 0
 // during it) is "mixed" and counts for none. An episode is complete when a later
-// episode has started; only complete episodes of the full length (the most
-// observations any complete episode had) count, so the episode in progress when the
-// tracker started and episodes cut short by a reset command are left out.
+// episode has started; only complete episodes of the full length (the most common
+// length among complete episodes, the longer on a tie) count, so the episode in
+// progress when the tracker started, episodes cut short by a reset command and an
+// episode that saw an observation twice are left out.
 //
 // An episode "held the goal" by plants/episode_figures.hpp's rule (its trailing run of
 // observations in the goal covers at least a quarter of it), the rule of the plant
