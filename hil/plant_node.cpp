@@ -12,11 +12,12 @@
 #include <optional>
 #include <stdexcept>
 
-#include "idl/dds_endpoints.hpp"
 #include "hil/recorder.hpp"
+#include "idl/dds_endpoints.hpp"
 #include "idl/plant_ids.hpp"
 #include "idl/topics.hpp"
 #include "plants/episode_figures.hpp"
+#include "plants/registry.hpp"
 
 namespace fuzzyrl::hil {
 namespace {
@@ -45,7 +46,7 @@ class PlantNode {
         action_(plant_->action_names().size(), 0.0) {
     validate();
     period_ = cfg_.period_s > 0 ? cfg_.period_s : plant_->control_period();
-    has_success_ = cfg_.plant.name == "cartpole";
+    has_success_ = plants::plant_info(cfg_.plant.name).has_goal;
     wire_id_ = dds::plant_wire_id(cfg_.plant.name);  // refuses a plant without one
     if (!cfg_.record_path.empty()) {
       recorder_ = std::make_unique<Recorder>(cfg_.record_path, plant_->observation_names(), plant_->action_names());

@@ -13,14 +13,15 @@
 #include <thread>
 
 #include "hil/controller_status.hpp"
-#include "idl/dds_endpoints.hpp"
 #include "hil/process.hpp"
 #include "hil/recorder.hpp"
 #include "hil/rollout.hpp"
 #include "hil/verdict.hpp"
-#include "idl/topics.hpp"
+#include "idl/dds_endpoints.hpp"
 #include "idl/policy_msg.hpp"
+#include "idl/topics.hpp"
 #include "plants/episode_figures.hpp"
+#include "plants/registry.hpp"
 #include "rt_controller/policy/policy_json.hpp"
 
 namespace fuzzyrl::hil {
@@ -66,7 +67,12 @@ policy::Policy make_invalid_policy(const policy::Policy& good, const std::string
     return nullptr;
   };
   if (kind == "wrong_plant") {
-    bad.plant = good.plant == "ib" ? "cartpole" : "ib";
+    for (const std::string& other : plants::plant_names()) {
+      if (other != good.plant) {
+        bad.plant = other;
+        break;
+      }
+    }
   } else if (kind == "old_version") {
     bad.version = good.version > 1 ? good.version - 1 : 0;
   } else if (kind == "unknown_input") {
@@ -626,7 +632,7 @@ class Runner {
     const double n = episodes.empty() ? 1.0 : static_cast<double>(episodes.size());
     report_["return_mean"] = ret / n;
     report_["penalty_mean"] = pen / n;
-    report_["success_rate"] = s_.plant.name == "cartpole" ? nlohmann::json(succ / n) : nlohmann::json(nullptr);
+    report_["success_rate"] = plants::plant_info(s_.plant.name).has_goal ? nlohmann::json(succ / n) : nlohmann::json(nullptr);
     report_["plant_nodes"] = plants;
     if (!plants.empty() && plants[0].contains("summary") && !plants[0]["summary"].is_null()) {
       const auto& p = plants.back()["summary"].is_null() ? plants[0]["summary"] : plants.back()["summary"];
@@ -731,7 +737,7 @@ class Runner {
     const auto steps = reference_rollout(reference_spec(), policy_);
     std::map<std::uint64_t, plants::EpisodeFigures> by_episode;
     for (const auto& st : steps) by_episode[st.episode].add(st.reward);
-    const bool has_success = s_.plant.name == "cartpole";
+    const bool has_success = plants::plant_info(s_.plant.name).has_goal;
     double pen = 0, ret = 0, succ = 0;
     for (auto& e : episodes) {
       const auto it = by_episode.find(e["episode"].get<std::uint64_t>());

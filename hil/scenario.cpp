@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "plants/plant.hpp"
+#include "plants/registry.hpp"
 #include "rt_controller/policy/input_file.hpp"
 
 namespace fuzzyrl::hil {
@@ -220,8 +221,8 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
   s.name = text(t, "name", s.name, source, "");
   check_name(s.name, source);
   s.plant.name = text(t, "plant", "", source, "");
-  if (s.plant.name != "cartpole" && s.plant.name != "ib") {
-    fail(source, "plant", "must be \"cartpole\" or \"ib\", got \"" + s.plant.name + "\"");
+  if (plants::find_plant_info(s.plant.name) == nullptr) {
+    fail(source, "plant", "must be one of " + plants::known_plant_names() + ", got \"" + s.plant.name + "\"");
   }
   try {
     s.mode = parse_mode(text(t, "mode", "lockstep", source, ""));
@@ -299,7 +300,7 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
   // A reset command carries at most kCommandStateSize values (idl PlantCommand.state);
   // a restarted plant node would wait for commands the runner already sent.
   constexpr std::size_t kCommandStateSize = 8;
-  bool fits = s.plant.name == "cartpole" || s.start_from.empty();
+  bool fits = plants::make_plant(s.plant.name)->full_state_size() <= kCommandStateSize || s.start_from.empty();
   for (const auto& st : s.start_states) fits = fits && st.size() <= kCommandStateSize;
   if (episode_start == "command" && !fits) {
     fail(source, "episode_start", "\"command\" cannot carry a start state of more than 8 values; use \"plant\"");

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "plants/registry.hpp"
+
 namespace fuzzyrl::hil {
 namespace {
 
@@ -195,7 +197,7 @@ json harness_verdict(const json& report, const Scenario& s, const VerdictOptions
 }
 
 json control_verdict(const json& report, const Scenario& s, const VerdictOptions& o) {
-  const bool has_goal = s.plant.name == "cartpole";
+  const bool has_goal = plants::plant_info(s.plant.name).has_goal;
   std::uint64_t n = 0, reached = 0, lockstep_n = 0, lockstep_reached = 0;
   json missed = json::array();
   for (const auto& e : report.value("episodes", json::array())) {

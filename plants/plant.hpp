@@ -67,7 +67,8 @@ class Plant {
                           std::span<double> observation) const = 0;
 };
 
-// "cartpole" or "ib"; throws std::invalid_argument for any other name.
+// A plant of the registry (plants/registry.hpp) by name, in its default
+// configuration; throws std::invalid_argument for an unknown name.
 std::unique_ptr<Plant> make_plant(const std::string& name);
 
 }  // namespace fuzzyrl::plants

@@ -20,6 +20,7 @@
 
 #include "plants/ib/ib_plant.hpp"
 #include "plants/input_file.hpp"
+#include "plants/registry.hpp"
 
 namespace fuzzyrl::plants {
 namespace {
@@ -188,20 +189,9 @@ std::string join_header(const std::vector<std::string>& columns) {
 }  // namespace
 
 DatasetConfig paper_dataset_config(const std::string& plant) {
-  DatasetConfig config;
-  config.plant = plant;
-  if (plant == "cartpole") {
-    config.trajectories = 100;
-    config.steps = 100;
-  } else if (plant == "ib") {
-    config.setpoints = {10, 20, 30, 40, 50, 60, 70, 80, 90, 100};
-    config.per_setpoint = 10;
-    config.trajectories = 100;
-    config.steps = 1000;
-  } else {
-    throw std::invalid_argument("dataset: unknown plant '" + plant + "' (known: cartpole, ib)");
-  }
-  return config;
+  const PlantInfo* info = find_plant_info(plant);
+  if (info == nullptr) throw std::invalid_argument("dataset: unknown plant '" + plant + "' (known: " + known_plant_names() + ")");
+  return info->paper_dataset;
 }
 
 std::vector<std::string> dataset_columns(const Plant& plant) {
@@ -281,14 +271,10 @@ struct KnownLayout {
 
 std::vector<KnownLayout> known_layouts() {
   std::vector<KnownLayout> layouts;
-  for (const char* name : {"cartpole", "ib"}) {
-    try {
-      auto plant = make_plant(name);
-      layouts.push_back({name, dataset_columns(*plant), plant->observation_names().front(),
-                         plant->action_names().front()});
-    } catch (const std::invalid_argument&) {
-      // A plant not built into this library cannot be read either.
-    }
+  for (const PlantInfo& info : plant_registry()) {
+    const auto plant = info.make();
+    layouts.push_back({info.name, dataset_columns(*plant), plant->observation_names().front(),
+                       plant->action_names().front()});
   }
   return layouts;
 }

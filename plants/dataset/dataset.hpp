@@ -30,7 +30,7 @@
 namespace fuzzyrl::plants {
 
 struct DatasetConfig {
-  std::string plant;          // "cartpole" or "ib"
+  std::string plant;          // a plant of the registry (plants/registry.hpp)
   int trajectories = 100;     // total number of trajectories
   int steps = 100;            // steps per trajectory
   std::uint64_t seed = 1;     // master seed

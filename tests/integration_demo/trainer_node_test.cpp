@@ -433,7 +433,7 @@ TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
   c = tiny("ib", "unused.csv");
   c.until_live_success = 3;
   c.search_seconds = 10;
-  expect_refused(c, "cart-pole");
+  expect_refused(c, "has no goal to hold");
   c = tiny("cartpole", "unused.csv");
   c.until_live_success = -1;
   expect_refused(c, "until_live_success");
@@ -442,16 +442,17 @@ TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
   c.method = "fpsrl";
   c.fresh_extra_swarm = true;
   expect_refused(c, "fresh_extra_swarm");
-  // The fitness terms beyond the paper: cart-pole only, never negative.
+  // The fitness terms beyond the paper: for a plant with a goal (shaping: with a pole
+  // tip), never negative.
   c = tiny("cartpole", "unused.csv");
   c.goal_shaping = -1;
   expect_refused(c, "goal_shaping");
   c = tiny("ib", "unused.csv");
   c.goal_shaping = 1;
-  expect_refused(c, "cart-pole");
+  expect_refused(c, "has no pole tip");
   c = tiny("ib", "unused.csv");
   c.failure_penalty = 10;
-  expect_refused(c, "cart-pole");
+  expect_refused(c, "has no goal to end in");
 }
 
 }  // namespace

@@ -145,7 +145,7 @@ TEST(Fitness, ModelFitnessIsTheMeanDiscountedReturn) {
   const FitnessResult r = run(*engine, pols)[0];
 
   // The same rollouts one state at a time, written out plainly.
-  const std::vector<double> starts = cartpole_start_states(100, setup.seed, false);
+  const std::vector<double> starts = reset_start_states("cartpole", 100, setup.seed, false);
   auto ws = model->make_workspace(1);
   double total = 0;
   int success = 0;
@@ -257,9 +257,9 @@ TEST(Fitness, ResultsDoNotDependOnThreadsOrBatch) {
 }
 
 TEST(Fitness, TrainAndTestStatesDiffer) {
-  const std::vector<double> train = cartpole_start_states(100, 1, false);
-  const std::vector<double> test = cartpole_start_states(100, 1, true);
-  EXPECT_EQ(train, cartpole_start_states(100, 1, false));
+  const std::vector<double> train = reset_start_states("cartpole", 100, 1, false);
+  const std::vector<double> test = reset_start_states("cartpole", 100, 1, true);
+  EXPECT_EQ(train, reset_start_states("cartpole", 100, 1, false));
   EXPECT_NE(train, test);
   for (int i = 0; i < 100; ++i) {
     EXPECT_LE(std::abs(train[4 * i]), M_PI);
@@ -586,7 +586,7 @@ TEST(Fitness, RealCartpoleMatchesThePlantLibrary) {
   const auto r = run(*engine, pols);
   // One state by hand through the plant.
   const auto plant = plants::make_plant("cartpole");
-  const std::vector<double> starts = cartpole_start_states(100, 1, false);
+  const std::vector<double> starts = reset_start_states("cartpole", 100, 1, false);
   double total = 0;
   int success = 0;
   auto state = plant->make_state();

@@ -299,7 +299,7 @@ void run(Options o) {
     res = trainer::resolve(o.setup);
     engine = trainer::make_fitness_engine(o.setup);
     if (cart) {
-      const std::vector<double> flat = trainer::cartpole_start_states(res.n_states, o.setup.seed, o.setup.states == "test");
+      const std::vector<double> flat = trainer::reset_start_states(o.setup.plant, res.n_states, o.setup.seed, o.setup.states == "test");
       for (int s = 0; s < res.n_states; ++s) {
         starts.emplace_back(flat.begin() + s * 4, flat.begin() + s * 4 + 4);
       }

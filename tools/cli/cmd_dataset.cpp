@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "plants/dataset/dataset.hpp"
+#include "plants/registry.hpp"
 #include "tools/cli/command.hpp"
 
 namespace fuzzyrl::cli {
@@ -100,7 +101,7 @@ const Registrar kRegistrar{"dataset", [](CLI::App& app) {
   auto o = std::make_shared<DatasetOptions>();
   cmd->add_option("--plant", o->plant, "cartpole (100 x 100 steps) or ib (10 setpoints x 10 x 1000 steps)")
       ->required()
-      ->check(CLI::IsMember({"cartpole", "ib"}));
+      ->check(CLI::IsMember(plants::plant_names()));
   cmd->add_option("--out", o->out, "Output CSV file")->required();
   cmd->add_option("--seed", o->seed, "Master seed (same seed, same file)");
   cmd->add_option("--trajectories", o->trajectories, "Number of trajectories (default: cart-pole 100, ib 100; ib: setpoints cycle every --per-setpoint)")

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "plants/registry.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/policy_json.hpp"
 #include "tools/cli/command.hpp"
@@ -28,23 +29,27 @@ struct Options {
   bool json = false;
 };
 
-// One CSV row per start state: where it started (cart-pole) and how its rollout
-// went, so a user can see which starts a policy fails from.
+// One CSV row per start state: where it started (a plant that draws its own start
+// states, e.g. the cart-pole) and how its rollout went (held: a goal plant's success),
+// so a user can see which starts a policy fails from.
 void write_per_state(std::ofstream& out, const Options& o, const trainer::ResolvedSetup& res,
                      const trainer::FitnessEngine& engine) {
-  const bool cart = o.setup.plant == "cartpole";
+  const plants::PlantInfo& info = plants::plant_info(o.setup.plant);
+  const bool own_starts = info.evaluation_starts == plants::StartStates::kPlantReset;
   const std::vector<double> starts =
-      cart ? trainer::cartpole_start_states(res.n_states, o.setup.seed, o.setup.states == "test") : std::vector<double>{};
-  out << (cart ? "state,theta,theta_dot,rho,rho_dot,return,held\n" : "state,return\n");
+      own_starts ? trainer::reset_start_states(o.setup.plant, res.n_states, o.setup.seed, o.setup.states == "test")
+                 : std::vector<double>{};
+  const std::vector<std::string> names = own_starts ? info.make()->full_state_names() : std::vector<std::string>{};
+  out << "state";
+  for (const std::string& name : names) out << ',' << name;
+  out << ",return" << (info.has_goal ? ",held\n" : "\n");
   out.precision(10);
   for (int s = 0; s < res.n_states; ++s) {
     const auto i = static_cast<std::size_t>(s);
     out << s;
-    if (cart) {
-      for (int k = 0; k < 4; ++k) out << ',' << starts[i * 4 + static_cast<std::size_t>(k)];
-    }
+    for (std::size_t k = 0; k < names.size(); ++k) out << ',' << starts[i * names.size() + k];
     out << ',' << engine.rollout_returns()[i];
-    if (cart) out << ',' << static_cast<int>(engine.rollout_success()[i]);
+    if (info.has_goal) out << ',' << static_cast<int>(engine.rollout_success()[i]);
     out << '\n';
   }
   if (!out) throw UserError("--per-state: writing '" + o.per_state + "' failed");
@@ -52,10 +57,11 @@ void write_per_state(std::ofstream& out, const Options& o, const trainer::Resolv
 
 void run(Options o) {
   const policy::PlantSpec* spec = policy::find_plant_spec(o.setup.plant);
-  if (spec == nullptr) throw UserError("--plant: '" + o.setup.plant + "' is neither cartpole nor ib");
+  if (spec == nullptr) throw UserError("--plant: '" + o.setup.plant + "' is not one of " + plants::known_plant_names());
+  const bool from_data_rows = plants::plant_info(o.setup.plant).evaluation_starts == plants::StartStates::kDatasetRows;
   if (o.setup.real == !o.setup.model_path.empty()) throw UserError("give exactly one of --model MODEL.json and --real");
   if (o.setup.states != "train" && o.setup.states != "test") throw UserError("--states: '" + o.setup.states + "' is neither train nor test");
-  if (o.setup.plant == "ib" && o.setup.data_path.empty() && o.setup.ib_starts != "live") {
+  if (from_data_rows && o.setup.data_path.empty() && o.setup.ib_starts != "live") {
     throw UserError("--data: the IB draws its start states from a data set (or give --ib-starts live)");
   }
   policy::CompiledPolicy compiled;
@@ -92,7 +98,7 @@ void run(Options o) {
                      {"states", res.n_states}, {"set", o.setup.states}, {"horizon", res.horizon},
                      {"gamma", res.gamma},     {"source", o.setup.real ? "real" : "model"},
                      {"state_set", trainer::state_set_json(scored)}};
-    if (o.setup.plant == "ib") j["ib_starts"] = o.setup.ib_starts;
+    if (from_data_rows) j["ib_starts"] = o.setup.ib_starts;
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("%s on %s, %s, T = %d, gamma = %g: F = %.6g, penalty %.6g, success %.1f%%\n", o.policy.c_str(),

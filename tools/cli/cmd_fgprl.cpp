@@ -15,6 +15,7 @@
 
 #include "plants/dataset/dataset.hpp"
 #include "plants/plant.hpp"
+#include "plants/registry.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/policy_json.hpp"
 #include "tools/cli/command.hpp"
@@ -64,9 +65,11 @@ struct Options {
 void run(Options o) {
   const auto start = std::chrono::steady_clock::now();
   const policy::PlantSpec* spec = policy::find_plant_spec(o.plant);
-  if (spec == nullptr) throw UserError("--plant: '" + o.plant + "' is neither cartpole nor ib");
+  if (spec == nullptr) throw UserError("--plant: '" + o.plant + "' is not one of " + plants::known_plant_names());
   if (o.data.empty()) o.data = data_of_model(o.model, o.plant);
-  if (o.plant == "ib" && o.data.empty()) throw UserError("--data: the IB draws its start states from a data set");
+  if (plants::plant_info(o.plant).evaluation_starts == plants::StartStates::kDatasetRows && o.data.empty()) {
+    throw UserError("--data: plant '" + o.plant + "' draws its start states from a data set");
+  }
   if (o.n_states <= 0) throw UserError("--n-states: " + std::to_string(o.n_states) + " is not positive");
   if (o.threads < 0) throw UserError("--threads: " + std::to_string(o.threads) + " is negative");
   // Fail before the search, not after it, when the front cannot be written.

@@ -13,6 +13,7 @@
 
 #include "plants/dataset/dataset.hpp"
 #include "plants/plant.hpp"
+#include "plants/registry.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/policy_json.hpp"
 #include "tools/cli/command.hpp"
@@ -103,8 +104,8 @@ trainer::PolicyLayout make_layout(const Options& o, const policy::PlantSpec& spe
       throw UserError("--inputs: " + std::to_string(groups.size()) + " ';'-separated groups for " +
                       std::to_string(spec.actions.size()) + " actions of plant '" + spec.name + "'");
     }
-  } else if (spec.name == "cartpole") {
-    per_action.assign(1, spec.inputs);
+  } else if (plants::plant_info(spec.name).history == 1) {
+    per_action.assign(spec.actions.size(), spec.inputs);
   } else {
     throw UserError("--inputs or --features: the IB needs the inputs of each rule base (see select-features)");
   }
@@ -176,9 +177,11 @@ void run(Options o) {
   const auto start = std::chrono::steady_clock::now();
   if (o.data.empty()) o.data = data_of_model(o.model, o.plant);
   const policy::PlantSpec* spec = policy::find_plant_spec(o.plant);
-  if (spec == nullptr) throw UserError("--plant: '" + o.plant + "' is neither cartpole nor ib");
+  if (spec == nullptr) throw UserError("--plant: '" + o.plant + "' is not one of " + plants::known_plant_names());
   if (o.rules == 0) throw UserError("--rules: need at least 1 rule per rule base");
-  if (o.plant == "ib" && o.data.empty()) throw UserError("--data: the IB draws its start states from a data set");
+  if (plants::plant_info(o.plant).evaluation_starts == plants::StartStates::kDatasetRows && o.data.empty()) {
+    throw UserError("--data: plant '" + o.plant + "' draws its start states from a data set");
+  }
 
   std::string bounds_source;
   std::unique_ptr<trainer::FlatEncoding> encoding;

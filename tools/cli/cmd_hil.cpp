@@ -18,6 +18,7 @@
 #include "hil/runner.hpp"
 #include "hil/verdict.hpp"
 #include "idl/dds_participant.hpp"
+#include "plants/registry.hpp"
 #include "tools/cli/command.hpp"
 #include "tools/cli/runs.hpp"
 
@@ -63,8 +64,8 @@ void run(const HilRunOptions& o) {
     throw UserError(e.what());
   }
   options.plots = !o.no_plots;
-  if (o.require_goal && scenario.plant.name != "cartpole") {
-    throw UserError("--require-goal: the " + scenario.plant.name + " plant has no goal (only the cart-pole has one)");
+  if (o.require_goal && !plants::plant_info(scenario.plant.name).has_goal) {
+    throw UserError("--require-goal: the " + scenario.plant.name + " plant has no goal");
   }
   options.require_goal = o.require_goal;
   if (!o.quiet) options.progress = print_progress;

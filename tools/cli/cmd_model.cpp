@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "plants/dataset/dataset.hpp"
+#include "plants/registry.hpp"
 #include "tools/cli/command.hpp"
 #include "trainer/model/world_model.hpp"
 
@@ -62,7 +63,9 @@ std::vector<int> parse_hidden(const std::string& text) {
 }
 
 void run_train(const TrainOptions& o) {
-  if (o.plant != "cartpole" && o.plant != "ib") throw UserError("--plant: '" + o.plant + "' is neither cartpole nor ib");
+  if (plants::find_plant_info(o.plant) == nullptr) {
+    throw UserError("--plant: '" + o.plant + "' is not one of " + plants::known_plant_names());
+  }
   const plants::Dataset data = load_data(o.data);
   trainer::ModelTrainConfig config = trainer::default_train_config(o.plant);
   config.seed = o.seed;

@@ -14,6 +14,7 @@
 
 #include "hil/plant_node.hpp"
 #include "idl/dds_participant.hpp"
+#include "plants/registry.hpp"
 #include "tools/cli/command.hpp"
 
 namespace fuzzyrl::cli {
@@ -171,7 +172,7 @@ void run(const PlantRunOptions& o) {
 const Registrar kRegistrar{"plant~run", [](CLI::App& app) {
   auto* cmd = plant_group(app)->add_subcommand("run", "Run a plant as a DDS node (lockstep or real time), with faults");
   auto o = std::make_shared<PlantRunOptions>();
-  cmd->add_option("--plant", o->plant, "cartpole or ib")->check(CLI::IsMember({"cartpole", "ib"}));
+  cmd->add_option("--plant", o->plant, plants::known_plant_names(" or "))->check(CLI::IsMember(plants::plant_names()));
   cmd->add_option("--mode", o->mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   cmd->add_option("--period", o->period, "real time: step period in s (default: the plant's control period)");
   cmd->add_option("--seed", o->seed, "master seed; episode seeds derive from it");

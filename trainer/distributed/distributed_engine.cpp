@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "plants/registry.hpp"
 #include "trainer/distributed/wire.hpp"
 
 namespace fuzzyrl::trainer::distributed {
@@ -188,8 +189,10 @@ DistributedEngine::DistributedEngine(const FitnessSetup& setup_in, std::shared_p
     n_states_ = static_cast<std::size_t>(resolve(setup).n_states);
     return;
   }
-  // The IB's rows, read once here and sent (workers need no shared file system).
-  if (setup.plant == "ib" && !setup.data && !setup.data_path.empty()) {
+  // Start rows of a data set (the IB's), read once here and sent (workers need no
+  // shared file system).
+  if (plants::plant_info(setup.plant).evaluation_starts == plants::StartStates::kDatasetRows && !setup.data &&
+      !setup.data_path.empty()) {
     setup.data = std::make_shared<const plants::Dataset>(plants::read_dataset(setup.data_path));
   }
   id_ = next_engine_id();

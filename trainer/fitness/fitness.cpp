@@ -3,16 +3,19 @@
 
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <random>
 #include <stdexcept>
 #include <thread>
 
 #include "plants/ib/ib_plant.hpp"
 #include "plants/plant.hpp"
+#include "plants/registry.hpp"
 #include "trainer/fitness/thread_pool.hpp"
 
 namespace fuzzyrl::trainer {
@@ -114,10 +117,10 @@ Starts make_starts(const FitnessSetup& setup, const ResolvedSetup& r, bool need_
   Starts st;
   st.n = r.n_states;
   const bool test = is_test(setup);
-  if (setup.plant == "cartpole") {
-    st.model = cartpole_start_states(r.n_states, setup.seed, test);
+  if (plants::plant_info(setup.plant).evaluation_starts == plants::StartStates::kPlantReset) {
+    st.model = reset_start_states(setup.plant, r.n_states, setup.seed, test);
     st.full = st.model;
-    st.full_size = 4;
+    st.full_size = st.model.size() / static_cast<std::size_t>(r.n_states);
     return st;
   }
   if (setup.ib_starts == "live") {
@@ -220,7 +223,7 @@ class ColumnEngine final : public FitnessEngine {
       if (w.scratch.size() < scratch) w.scratch.resize(scratch);
     }
     // Only the cart-pole prunes (see FitnessEngine::evaluate).
-    const bool prune = spec_.name == "cartpole" &&
+    const bool prune = plants::plant_info(spec_.name).has_goal &&
                        std::any_of(floors.begin(), floors.end(), [](double f) { return std::isfinite(f); });
     // Tasks: whole policies with floors (a policy's ceiling needs all its columns),
     // else equal runs of columns, at least one per thread.
@@ -452,11 +455,13 @@ class RealEngine final : public FitnessEngine {
       : spec_(spec_of(setup.plant)), plant_(plants::make_plant(setup.plant)), r_(resolve(setup)), pool_(r_.threads),
         seed_(setup.seed) {
     starts_ = make_starts(setup, r_, true, plant_.get());
-    ib_ = setup.plant == "ib";
+    const plants::PlantInfo& info = plants::plant_info(setup.plant);
+    windowed_ = info.history > 1;
+    has_goal_ = info.has_goal;
     const std::vector<std::string>& obs = plant_->observation_names();
     // Where each observation goes in the policy input (IB: lag 0 of the window).
     for (const std::string& name : obs) {
-      const int idx = spec_.input_index(ib_ ? name + "@0" : name);
+      const int idx = spec_.input_index(windowed_ ? name + "@0" : name);
       if (idx < 0) throw std::runtime_error("plant observation '" + name + "' is not a policy input of '" + spec_.name + "'");
       obs_to_input_.push_back(idx);
     }
@@ -511,16 +516,17 @@ class RealEngine final : public FitnessEngine {
     plant_->set_full_state(*w.state, full, splitmix(seed_ ^ splitmix(s + 1)));
     std::copy_n(&starts_.model[s * spec_.inputs.size()], spec_.inputs.size(), w.inputs.begin());
     double discount = 1.0;
+    double last_reward = -1.0;
     ret = 0.0;
     shaping = 0.0;
     for (int t = 0; t < r_.horizon; ++t) {
       pol.evaluate(w.inputs, w.action);
       const plants::StepResult res = plant_->step(*w.state, w.action, w.obs);
       if (res.status != plants::StepStatus::kOk) {
-        // An action the plant refuses (not finite): the rollout fails. The cart-pole
+        // An action the plant refuses (not finite): the rollout fails. A goal plant
         // pays its worst reward, -1 (and the full shaping weight), at every step left;
         // the IB's costs have no worst, so it scores -inf. Never a success.
-        if (ib_) {
+        if (!has_goal_) {
           ret = -std::numeric_limits<double>::infinity();
         } else {
           for (int k = t; k < r_.horizon; ++k) {
@@ -533,17 +539,20 @@ class RealEngine final : public FitnessEngine {
         return;
       }
       ret += discount * res.reward;
+      last_reward = res.reward;
       // Cart-pole observation: theta, theta_dot, rho, rho_dot.
       if (r_.goal_shaping > 0 && res.reward < 0) shaping += discount * r_.goal_shaping * tip_cost(w.obs[0], w.obs[2]);
       discount *= r_.gamma;
-      if (ib_) {
+      if (windowed_) {
         // Shift the window one lag older, then the new observation at lag 0.
-        std::copy(w.inputs.begin(), w.inputs.end() - kIbObs, w.window_next.begin() + kIbObs);
+        const auto lag = static_cast<std::ptrdiff_t>(w.obs.size());
+        std::copy(w.inputs.begin(), w.inputs.end() - lag, w.window_next.begin() + lag);
         std::swap(w.inputs, w.window_next);
       }
       for (std::size_t j = 0; j < w.obs.size(); ++j) w.inputs[static_cast<std::size_t>(obs_to_input_[j])] = w.obs[j];
     }
-    success = !ib_ && std::abs(w.inputs[0]) < 0.5 && std::abs(w.inputs[2]) < 0.5 ? 1 : 0;
+    // A goal plant's success: the state reached last is in the goal (its reward is 0).
+    success = has_goal_ && last_reward >= 0 ? 1 : 0;
   }
 
   const policy::PlantSpec& spec_;
@@ -552,7 +561,8 @@ class RealEngine final : public FitnessEngine {
   ThreadPool pool_;
   std::uint64_t seed_;
   Starts starts_;
-  bool ib_ = false;
+  bool windowed_ = false;  // the policy reads a window of observations (the IB's 30 lags)
+  bool has_goal_ = false;
   std::vector<int> obs_to_input_;
   std::vector<Worker> workers_;
   std::vector<double> returns_;
@@ -566,10 +576,9 @@ class RealEngine final : public FitnessEngine {
 
 ResolvedSetup resolve(const FitnessSetup& setup) {
   ResolvedSetup r;
-  const bool cart = setup.plant == "cartpole";
-  if (!cart && setup.plant != "ib") throw std::invalid_argument("unknown plant '" + setup.plant + "' (known: cartpole, ib)");
-  r.horizon = setup.horizon > 0 ? setup.horizon : (cart ? 500 : 100);
-  r.gamma = setup.gamma > 0 ? setup.gamma : (cart ? 0.994 : 0.97);
+  const plants::PlantInfo& info = plants::plant_info(setup.plant);  // std::invalid_argument naming an unknown one
+  r.horizon = setup.horizon > 0 ? setup.horizon : info.horizon;
+  r.gamma = setup.gamma > 0 ? setup.gamma : info.gamma;
   if (setup.horizon < 0) throw std::invalid_argument("horizon must be positive, got " + std::to_string(setup.horizon));
   if (!(setup.gamma >= 0 && setup.gamma <= 1)) throw std::invalid_argument("gamma must be in (0, 1], got " + std::to_string(setup.gamma));
   if (setup.n_states <= 0) throw std::invalid_argument("n_states must be positive, got " + std::to_string(setup.n_states));
@@ -577,16 +586,18 @@ ResolvedSetup resolve(const FitnessSetup& setup) {
   if (!(setup.failure_penalty >= 0) || !std::isfinite(setup.failure_penalty)) {
     throw std::invalid_argument("failure_penalty must be >= 0, got " + std::to_string(setup.failure_penalty));
   }
-  if (!cart && setup.failure_penalty != 0) {
-    throw std::invalid_argument("failure_penalty: only the cart-pole has a goal to end in");
+  if (!info.has_goal && setup.failure_penalty != 0) {
+    throw std::invalid_argument("failure_penalty: plant '" + setup.plant + "' has no goal to end in");
   }
   r.failure_penalty = setup.failure_penalty;
   if (!(setup.goal_shaping >= 0) || !std::isfinite(setup.goal_shaping)) {
     throw std::invalid_argument("goal_shaping must be >= 0, got " + std::to_string(setup.goal_shaping));
   }
-  if (!cart && setup.goal_shaping != 0) throw std::invalid_argument("goal_shaping: only the cart-pole has a pole to raise");
+  if (!info.pole_tip && setup.goal_shaping != 0) {
+    throw std::invalid_argument("goal_shaping: plant '" + setup.plant + "' has no pole tip to raise");
+  }
   r.goal_shaping = setup.goal_shaping;
-  if (!cart) check_ib_starts(setup.ib_starts);
+  if (info.evaluation_starts == plants::StartStates::kDatasetRows) check_ib_starts(setup.ib_starts);
   if (!(setup.ib_setpoint >= 0 && setup.ib_setpoint <= 100)) {
     throw std::invalid_argument("ib_setpoint must be in [0, 100], got " + std::to_string(setup.ib_setpoint));
   }
@@ -613,14 +624,17 @@ std::unique_ptr<FitnessEngine> make_model_fitness_engine(const FitnessSetup& set
   return std::make_unique<ColumnEngine>(setup, std::move(model));
 }
 
-std::vector<double> cartpole_start_states(int n, std::uint64_t seed, bool test) {
+std::vector<double> reset_start_states(const std::string& plant, int n, std::uint64_t seed, bool test) {
+  const plants::PlantInfo& info = plants::plant_info(plant);
+  if (info.evaluation_starts != plants::StartStates::kPlantReset || info.draw_evaluation_start == nullptr) {
+    throw std::invalid_argument("plant '" + plant + "' draws its start states from a data set (--data)");
+  }
+  const std::size_t size = info.make()->full_state_size();
   // Two fixed streams: "train" and "test" differ in a constant mixed into the seed.
   std::mt19937_64 rng(splitmix(seed ^ (test ? 0x7465737400000000ULL : 0x747261696E000000ULL)));
-  std::vector<double> s(static_cast<std::size_t>(n) * 4, 0.0);
-  for (int i = 0; i < n; ++i) {
-    s[static_cast<std::size_t>(i) * 4 + 0] = -std::numbers::pi + 2.0 * std::numbers::pi * unit(rng);
-    s[static_cast<std::size_t>(i) * 4 + 2] = -0.5 + unit(rng);
-  }
+  const std::function<double()> draw = [&rng] { return unit(rng); };
+  std::vector<double> s(static_cast<std::size_t>(n) * size, 0.0);
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) info.draw_evaluation_start(draw, std::span(s).subspan(i * size, size));
   return s;
 }
 

@@ -144,8 +144,10 @@ std::unique_ptr<FitnessEngine> make_model_fitness_engine(const FitnessSetup& set
 // ---------------------------------------------------------------------------
 // Start states
 // ---------------------------------------------------------------------------
-// Cart-pole: n x 4 (theta, theta_dot, rho, rho_dot), row-major.
-std::vector<double> cartpole_start_states(int n, std::uint64_t seed, bool test);
+// A plant whose rollouts start from its own distribution (plants::StartStates::
+// kPlantReset, e.g. the cart-pole): n x full_state_size(), row-major, drawn by its
+// registry entry. Throws std::invalid_argument for a plant that starts from data rows.
+std::vector<double> reset_start_states(const std::string& plant, int n, std::uint64_t seed, bool test);
 
 // IB: the chosen data-set rows (n for "train" or "test", see above); `starts` is
 // FitnessSetup::ib_starts. Throws std::runtime_error when the data set has too few

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "plants/registry.hpp"
 #include "rt_controller/policy/render.hpp"
 #include "trainer/fitness/fitness.hpp"
 
@@ -18,8 +19,10 @@ namespace fuzzyrl::trainer {
 
 inline nlohmann::json state_set_json(const FitnessSetup& setup) {
   nlohmann::json j{{"set", setup.states}, {"count", setup.n_states}, {"seed", setup.seed}};
-  if (setup.plant == "ib") j["ib_starts"] = setup.ib_starts;
-  if (setup.plant == "ib" && setup.ib_starts == "live") j["ib_setpoint"] = setup.ib_setpoint;
+  const plants::PlantInfo* info = plants::find_plant_info(setup.plant);
+  const bool from_data_rows = info != nullptr && info->evaluation_starts == plants::StartStates::kDatasetRows;
+  if (from_data_rows) j["ib_starts"] = setup.ib_starts;
+  if (from_data_rows && setup.ib_starts == "live") j["ib_setpoint"] = setup.ib_setpoint;
   return j;
 }
 

@@ -5,6 +5,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "plants/registry.hpp"
+
 namespace fuzzyrl::trainer {
 namespace {
 
@@ -62,10 +64,13 @@ ValueRange widened(ValueRange r, const std::string& input) {
 
 }  // namespace
 
-PolicyLayout cartpole_layout(std::size_t rules, bool mirrored) {
-  const policy::PlantSpec& spec = policy::cartpole_spec();
-  return PolicyLayout{spec.name, {RuleBaseLayout{spec.actions[0].name, spec.inputs, rules, mirrored}}};
+PolicyLayout full_layout(const policy::PlantSpec& spec, std::size_t rules, bool mirrored) {
+  PolicyLayout layout{spec.name, {}};
+  for (const policy::ActionSpec& action : spec.actions) layout.bases.push_back(RuleBaseLayout{action.name, spec.inputs, rules, mirrored});
+  return layout;
 }
+
+PolicyLayout cartpole_layout(std::size_t rules, bool mirrored) { return full_layout(policy::cartpole_spec(), rules, mirrored); }
 
 PolicyLayout ib_layout(const std::vector<std::vector<std::string>>& features_per_action, std::size_t top_k,
                        std::size_t rules) {
@@ -129,7 +134,8 @@ FlatEncoding::FlatEncoding(const policy::PlantSpec& spec, PolicyLayout layout,
       const auto index = static_cast<std::size_t>(spec.input_index(input));
       ranges.push_back(widened(input_ranges[index], input));
     }
-    if (base.mirrored && (base.rules % 2 != 0 || layout_.plant != "cartpole")) {
+    const plants::PlantInfo* plant = plants::find_plant_info(layout_.plant);
+    if (base.mirrored && (base.rules % 2 != 0 || plant == nullptr || !plant->mirror_symmetric)) {
       throw std::invalid_argument("encoding: mirrored rules need an even number of rules and a symmetric plant (cartpole); got " +
                                   std::to_string(base.rules) + " rules for '" + layout_.plant + "'");
     }

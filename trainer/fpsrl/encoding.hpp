@@ -52,6 +52,8 @@ struct PolicyLayout {
   std::vector<RuleBaseLayout> bases;  // one per plant action, in the plant's order
 };
 
+// One rule base per action of `spec` over all its inputs, `rules` rules each.
+PolicyLayout full_layout(const policy::PlantSpec& spec, std::size_t rules, bool mirrored = false);
 // Cart-pole: one rule base (force) over theta, theta_dot, rho, rho_dot with `rules`
 // rules; complexity 31 * rules + 1 (63, 125, 187, 249 for 2, 4, 6, 8 rules).
 PolicyLayout cartpole_layout(std::size_t rules, bool mirrored = false);

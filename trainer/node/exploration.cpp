@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "plants/registry.hpp"
+
 namespace fuzzyrl::trainer {
 
 namespace {
@@ -55,12 +57,19 @@ policy::Policy lattice_policy(const std::string& plant, std::uint64_t seed, std:
 
 policy::Policy exploration_policy(const std::string& plant, const std::string& kind, std::uint64_t seed,
                                   std::uint64_t version) {
-  if (plant != "cartpole") {
+  const plants::PlantInfo& info = plants::plant_info(plant);
+  if (!info.observation_is_state) {
     throw std::invalid_argument("exploration policy: plant '" + plant +
-                                "' has none (only cartpole data can be recorded from the topics; give --data)");
+                                "' has none (its observations do not restart it, so they make no data set; give --data)");
   }
   if (kind == "uniform") return policy::uniform_random_policy(plant, seed, version);
-  if (kind == "lattice") return lattice_policy(plant, seed, version);
+  if (kind == "lattice") {
+    const policy::PlantSpec* spec = policy::find_plant_spec(plant);
+    if (spec == nullptr || spec->input_index("theta_dot") < 0 || spec->input_index("rho_dot") < 0) {
+      throw std::invalid_argument("exploration lattice: plant '" + plant + "' has no theta_dot and rho_dot to set levels of");
+    }
+    return lattice_policy(plant, seed, version);
+  }
   throw std::invalid_argument("exploration must be uniform or lattice, got '" + kind + "'");
 }
 

@@ -31,9 +31,10 @@
 
 namespace fuzzyrl::trainer {
 
-// Throws std::invalid_argument for a plant other than "cartpole" (the IB is trained
-// from data files: its data need the full latent state, which no topic carries) and for
-// a kind other than "uniform" and "lattice".
+// Throws std::invalid_argument for a plant whose observation is not its whole state
+// (the IB is trained from data files: its data need the full latent state, which no
+// topic carries), for a kind other than "uniform" and "lattice", and for "lattice" on
+// a plant without theta_dot and rho_dot.
 policy::Policy exploration_policy(const std::string& plant, const std::string& kind, std::uint64_t seed,
                                   std::uint64_t version);
 

@@ -20,6 +20,7 @@
 #include "idl/dds_endpoints.hpp"
 #include "plants/dataset/dataset.hpp"
 #include "plants/plant.hpp"
+#include "plants/registry.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "trainer/distributed/distributed_engine.hpp"
 #include "trainer/fgprl/fgprl.hpp"
@@ -44,10 +45,11 @@ using Clock = std::chrono::steady_clock;
 
 std::atomic<bool> g_stop{false};
 
-// FPSRL's layout: cart-pole `rules` rules over all four inputs; IB one rule base per
-// action over the first `top` (0 = all) features of its list in `features_path`.
+// FPSRL's layout: a plant without a window (the cart-pole) `rules` rules over all its
+// inputs; the IB one rule base per action over the first `top` (0 = all) features of
+// its list in `features_path`.
 PolicyLayout node_fpsrl_layout(const TrainerNodeConfig& cfg, const policy::PlantSpec& spec, bool mirrored) {
-  if (cfg.plant == "cartpole") return cartpole_layout(static_cast<std::size_t>(cfg.rules), mirrored);
+  if (plants::plant_info(cfg.plant).history == 1) return full_layout(spec, static_cast<std::size_t>(cfg.rules), mirrored);
   FeatureLists lists;
   try {
     lists = read_feature_lists(cfg.features_path);
@@ -75,7 +77,10 @@ PolicyLayout node_fpsrl_layout(const TrainerNodeConfig& cfg, const policy::Plant
 }
 
 void check_config(const TrainerNodeConfig& c) {
-  if (c.plant != "cartpole" && c.plant != "ib") throw std::invalid_argument("plant must be cartpole or ib, got '" + c.plant + "'");
+  const plants::PlantInfo* info = plants::find_plant_info(c.plant);
+  if (info == nullptr) {
+    throw std::invalid_argument("plant must be one of " + plants::known_plant_names() + ", got '" + c.plant + "'");
+  }
   if (c.method != "fpsrl" && c.method != "fgprl") {
     throw std::invalid_argument("method must be fpsrl or fgprl, got '" + c.method + "'");
   }
@@ -95,27 +100,31 @@ void check_config(const TrainerNodeConfig& c) {
   if (!(c.failure_penalty >= 0) || !std::isfinite(c.failure_penalty)) {
     throw std::invalid_argument("failure_penalty must be >= 0, got " + num(c.failure_penalty));
   }
-  if (c.failure_penalty > 0 && c.plant != "cartpole") throw std::invalid_argument("failure_penalty: only the cart-pole has a goal to end in");
+  if (c.failure_penalty > 0 && !info->has_goal) {
+    throw std::invalid_argument("failure_penalty: plant '" + c.plant + "' has no goal to end in");
+  }
   if (!(c.goal_shaping >= 0) || !std::isfinite(c.goal_shaping)) {
     throw std::invalid_argument("goal_shaping must be >= 0, got " + num(c.goal_shaping));
   }
-  if (c.goal_shaping > 0 && c.plant != "cartpole") throw std::invalid_argument("goal_shaping: only the cart-pole has a pole to raise");
+  if (c.goal_shaping > 0 && !info->pole_tip) {
+    throw std::invalid_argument("goal_shaping: plant '" + c.plant + "' has no pole tip to raise");
+  }
   if (c.shadow_first) dds::check_shadow_criteria(c.shadow);
   if (c.until_live_success < 0) throw std::invalid_argument("until_live_success must be >= 0 (0: the planned rounds only)");
   if (c.until_live_success > 0) {
-    if (c.plant != "cartpole") throw std::invalid_argument("until_live_success: only the cart-pole has a goal to hold");
+    if (!info->has_goal) throw std::invalid_argument("until_live_success: plant '" + c.plant + "' has no goal to hold");
     if (!(c.record_seconds > 0)) throw std::invalid_argument("until_live_success needs record (it watches the live episodes over DDS)");
     if (!(c.search_seconds > 0)) throw std::invalid_argument("until_live_success needs search_seconds > 0 (the bound of the extra rounds)");
   }
   if (c.exploration != "uniform" && c.exploration != "lattice") {
     throw std::invalid_argument("exploration must be uniform or lattice, got '" + c.exploration + "'");
   }
-  if (c.plant == "ib" && c.record_seconds > 0) {
-    throw std::invalid_argument("plant 'ib': record is not possible (the IB data must hold the full latent state, "
-                                "which the observation topic does not carry); give data (`fuzzyrl dataset --plant ib`)");
+  if (!info->observation_is_state && c.record_seconds > 0) {
+    throw std::invalid_argument("plant '" + c.plant + "': record is not possible (its data must hold the full latent state, "
+                                "which the observation topic does not carry); give data (`fuzzyrl dataset --plant " + c.plant + "`)");
   }
-  if (c.plant == "ib" && c.method == "fpsrl" && c.features_path.empty()) {
-    throw std::invalid_argument("plant 'ib' with method fpsrl needs features (a feature lists file from "
+  if (info->history > 1 && c.method == "fpsrl" && c.features_path.empty()) {
+    throw std::invalid_argument("plant '" + c.plant + "' with method fpsrl needs features (a feature lists file from "
                                 "`fuzzyrl select-features --out`), or use method fgprl");
   }
   if (c.top < 0) throw std::invalid_argument("top must be >= 0");
@@ -258,7 +267,8 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   fs_setup.threads = cfg.threads;
   fs_setup.failure_penalty = cfg.failure_penalty;
   fs_setup.goal_shaping = cfg.goal_shaping;
-  if (cfg.plant == "ib") {
+  const bool from_data_rows = plants::plant_info(cfg.plant).evaluation_starts == plants::StartStates::kDatasetRows;
+  if (from_data_rows) {
     fs_setup.data_path = data_path;  // the IB's start states
     fs_setup.ib_starts = cfg.ib_starts;
     fs_setup.ib_setpoint = cfg.ib_setpoint;
@@ -311,8 +321,8 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   auto search_provenance = [&](int round) {
     nlohmann::json fitness{{"n_states", resolved.n_states}, {"horizon", resolved.horizon}, {"gamma", resolved.gamma},
                            {"seed", cfg.seed}, {"states", "train"}};
-    if (cfg.plant == "ib") fitness["ib_starts"] = cfg.ib_starts;
-    if (cfg.plant == "ib" && cfg.ib_starts == "live") fitness["ib_setpoint"] = cfg.ib_setpoint;
+    if (from_data_rows) fitness["ib_starts"] = cfg.ib_starts;
+    if (from_data_rows && cfg.ib_starts == "live") fitness["ib_setpoint"] = cfg.ib_setpoint;
     if (cfg.failure_penalty > 0) fitness["failure_penalty"] = cfg.failure_penalty;
     if (cfg.goal_shaping > 0) fitness["goal_shaping"] = cfg.goal_shaping;
     return nlohmann::json{{"method", cfg.method}, {"optimizer", cfg.optimizer}, {"seed", cfg.seed}, {"round", round}, {"evaluations", evaluations},
@@ -448,7 +458,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   if (cfg.method == "fpsrl") {
     // Mirrored pairs halve the search space (the cart-pole's odd symmetry); an odd
     // rule count cannot be mirrored and runs the paper's plain layout.
-    const bool mirrored = cfg.plant == "cartpole" && cfg.mirror && cfg.rules % 2 == 0;
+    const bool mirrored = plants::plant_info(cfg.plant).mirror_symmetric && cfg.mirror && cfg.rules % 2 == 0;
     const FlatEncoding encoding(spec, node_fpsrl_layout(cfg, spec, mirrored), observed_input_ranges(data, spec));
     run.event("phase", {{"phase", "search"}, {"dimension", encoding.dimension()}, {"complexity", encoding.complexity()}});
     run.say("trainer: FPSRL, " + std::to_string(cfg.rules) + (mirrored ? " mirrored" : "") + " rules (complexity " + std::to_string(encoding.complexity()) +
@@ -542,7 +552,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
             " generations per round, " + std::to_string(cfg.rounds) + " rounds, max " + std::to_string(cfg.max_rules) +
             " rules, tuning " + std::to_string(gp.tune_particles) + " x " + std::to_string(gp.tune_iterations) +
             " per front member; F~ over " + std::to_string(resolved.n_states) +
-            (cfg.plant == "ib" ? " start states (" + cfg.ib_starts + ")" : std::string(" start states")) +
+            (from_data_rows ? " start states (" + cfg.ib_starts + ")" : std::string(" start states")) +
             ", horizon " + std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma));
     fgprl::ParetoArchive archive;
     int best_complexity = 0;  // of the front member `best` was made from
