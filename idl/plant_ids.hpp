@@ -16,7 +16,8 @@ namespace fuzzyrl::dds {
 inline std::uint32_t plant_wire_id(const std::string& plant) {
   if (plant == "cartpole") return msg::kPlantCartpole;
   if (plant == "ib") return msg::kPlantIb;
-  throw std::invalid_argument("plant '" + plant + "' has no wire id in idl/fuzzyrl.idl (known: cartpole, ib)");
+  if (plant == "mountaincar") return msg::kPlantMountainCar;
+  throw std::invalid_argument("plant '" + plant + "' has no wire id in idl/fuzzyrl.idl (known: cartpole, ib, mountaincar)");
 }
 
 }  // namespace fuzzyrl::dds

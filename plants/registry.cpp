@@ -1,11 +1,13 @@
 // The plant registry (registry.hpp): one entry per plant, and make_plant() by name.
 #include "plants/registry.hpp"
 
+#include <cmath>
 #include <numbers>
 #include <stdexcept>
 
 #include "plants/cartpole/cartpole_plant.hpp"
 #include "plants/ib/ib_plant.hpp"
+#include "plants/mountaincar/mountaincar_plant.hpp"
 
 namespace fuzzyrl::plants {
 namespace {
@@ -18,6 +20,10 @@ PlantInfo cartpole_info() {
   info.title = "cart-pole swing-up";
   info.make = [] { return make_cartpole_plant(); };
   info.has_goal = true;
+  info.in_goal = [](std::span<const double> s) {
+    const CartPoleParams p;
+    return std::abs(s[kTheta]) < p.goal_angle && std::abs(s[kRho]) < p.goal_position;
+  };
   info.horizon = 500;
   info.gamma = 0.994;
   info.evaluation_starts = StartStates::kPlantReset;
@@ -54,10 +60,35 @@ PlantInfo ib_info() {
   return info;
 }
 
+// Beyond the paper (the FPSRL paper of 2017 used it): Gym's continuous dynamics with a
+// goal penalty (plants/mountaincar/mountaincar_plant.hpp). T = 200 steps, Gym's episode
+// limit of the discrete task, leaves a good policy (about 100 steps up from the valley)
+// the last quarter to hold the top; gamma 0.99. Data 100 trajectories of 100
+// random-force steps from anywhere in the state box; evaluation from Gym's starts.
+PlantInfo mountaincar_info() {
+  PlantInfo info;
+  info.name = "mountaincar";
+  info.title = "mountain car";
+  info.make = [] { return make_mountaincar_plant(); };
+  info.has_goal = true;
+  info.in_goal = [](std::span<const double> s) { return mountaincar_in_goal(s[kPosition]); };
+  info.horizon = 200;
+  info.gamma = 0.99;
+  info.evaluation_starts = StartStates::kPlantReset;
+  info.draw_evaluation_start = [](const std::function<double()>& unit, std::span<double> state) {
+    state[kPosition] = -0.6 + 0.2 * unit();
+    state[kVelocity] = 0.0;
+  };
+  info.paper_dataset.plant = info.name;
+  info.paper_dataset.trajectories = 100;
+  info.paper_dataset.steps = 100;
+  return info;
+}
+
 }  // namespace
 
 const std::vector<PlantInfo>& plant_registry() {
-  static const std::vector<PlantInfo> registry{cartpole_info(), ib_info()};
+  static const std::vector<PlantInfo> registry{cartpole_info(), ib_info(), mountaincar_info()};
   return registry;
 }
 
@@ -71,6 +102,16 @@ const PlantInfo* find_plant_info(const std::string& name) {
 const PlantInfo& plant_info(const std::string& name) {
   if (const PlantInfo* info = find_plant_info(name)) return *info;
   throw std::invalid_argument("unknown plant '" + name + "' (known: " + known_plant_names() + ")");
+}
+
+const Plant& shared_plant(const std::string& name) {
+  static const std::vector<std::unique_ptr<Plant>> plants = [] {
+    std::vector<std::unique_ptr<Plant>> all;
+    for (const PlantInfo& info : plant_registry()) all.push_back(info.make());
+    return all;
+  }();
+  const PlantInfo& info = plant_info(name);
+  return *plants[static_cast<std::size_t>(&info - plant_registry().data())];
 }
 
 std::vector<std::string> plant_names() {

@@ -37,6 +37,8 @@ struct PlantInfo {
   // (plants/episode_figures.hpp), and the goal-based options (failure penalty, goal
   // shaping, pruning, training until live success) apply to it alone.
   bool has_goal = false;
+  // A goal plant's goal region, on an observation: step() rewards 0 exactly here.
+  bool (*in_goal)(std::span<const double> observation) = nullptr;
   // The observation steps a policy's inputs span (the IB's window: 30).
   int history = 1;
   // The paper's evaluation rollouts: horizon T and discount gamma.
@@ -65,6 +67,10 @@ const std::vector<PlantInfo>& plant_registry();
 const PlantInfo* find_plant_info(const std::string& name);
 // The plant's descriptor; throws std::invalid_argument "unknown plant 'x' (known: ...)".
 const PlantInfo& plant_info(const std::string& name);
+// One shared instance of the plant in its default configuration, made on first use
+// (a plant is immutable and thread-safe), for reading its names and ranges in loops.
+// Throws std::invalid_argument for an unknown name.
+const Plant& shared_plant(const std::string& name);
 // "cartpole, ib": for messages and --help.
 std::string known_plant_names(const std::string& separator = ", ");
 std::vector<std::string> plant_names();

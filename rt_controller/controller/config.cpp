@@ -112,7 +112,7 @@ ControllerConfig load_config(const std::string& path) {
 
 void check_config(const ControllerConfig& c, const std::string& source) {
   const policy::PlantSpec* spec = policy::find_plant_spec(c.plant);
-  if (spec == nullptr) fail(source, "plant", "unknown plant '" + c.plant + "' (cartpole or ib)");
+  if (spec == nullptr) fail(source, "plant", "unknown plant '" + c.plant + "' (cartpole, ib or mountaincar)");
   try {
     (void)dds::plant_id(c.plant);  // the samples' plant id: a plant without one would drop every observation
   } catch (const std::invalid_argument& e) {

@@ -15,7 +15,7 @@
 namespace fuzzyrl::controller {
 
 struct ControllerConfig {
-  std::string plant = "cartpole";       // "cartpole" or "ib"
+  std::string plant = "cartpole";       // a plant of policy::find_plant_spec()
   double rate_hz = 1000.0;              // controller cycle rate
   // "time": a cycle at each period deadline; "observation": a cycle as soon as an
   // observation arrives (the watchdog still runs at least once per period).

@@ -36,6 +36,18 @@ PlantSpec make_ib_spec() {
   return spec;
 }
 
+// The mountain car: position in [-1.2, 0.6], velocity in [-0.07, 0.07] (units of the
+// benchmark: one step is the time unit), force in [-1, 1].
+PlantSpec make_mountaincar_spec() {
+  PlantSpec spec;
+  spec.name = "mountaincar";
+  spec.inputs = {"position", "velocity"};
+  spec.actions = {ActionSpec{"force", -1.0, 1.0, ""}};
+  spec.history = 1;
+  spec.value_ranges = {{-1.2, 0.6, ""}, {-0.07, 0.07, ""}};
+  return spec;
+}
+
 }  // namespace
 
 int PlantSpec::input_index(const std::string& input) const {
@@ -57,9 +69,15 @@ const PlantSpec& ib_spec() {
   return spec;
 }
 
+const PlantSpec& mountaincar_spec() {
+  static const PlantSpec spec = make_mountaincar_spec();
+  return spec;
+}
+
 const PlantSpec* find_plant_spec(const std::string& name) {
   if (name == cartpole_spec().name) return &cartpole_spec();
   if (name == ib_spec().name) return &ib_spec();
+  if (name == mountaincar_spec().name) return &mountaincar_spec();
   return nullptr;
 }
 

@@ -30,7 +30,7 @@ struct ActionSpec {
 };
 
 struct PlantSpec {
-  std::string name;                  // "cartpole", "ib"
+  std::string name;                  // "cartpole", "ib", "mountaincar"
   std::vector<std::string> inputs;   // every input name a policy may read, by index
   std::vector<ActionSpec> actions;   // one rule base per action, in this order
   int history = 1;                   // observation steps the inputs span (IB: 30)
@@ -53,6 +53,8 @@ const PlantSpec& cartpole_spec();
 // IB: inputs v@k, g@k, h@k, p@k, c@k, f@k for k = 0..29 (index 6k + j, j in v,g,h,p,c,f);
 // actions delta_v, delta_g, delta_h in [-1, 1].
 const PlantSpec& ib_spec();
+// Mountain car: inputs position, velocity; action force in [-1, 1].
+const PlantSpec& mountaincar_spec();
 // The spec of a plant by name, or nullptr.
 const PlantSpec* find_plant_spec(const std::string& name);
 

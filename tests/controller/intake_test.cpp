@@ -29,7 +29,7 @@ std::string rejection(PolicyIntake& intake, const policy::Policy& p) {
 TEST(ControllerIntake, PlantIdsAreTheSharedOnesAndAnUnknownPlantIsRefused) {
   EXPECT_EQ(dds::plant_id("cartpole"), msg::kPlantCartpole);
   EXPECT_EQ(dds::plant_id("ib"), msg::kPlantIb);
-  EXPECT_THROW(dds::plant_id("mountaincar"), std::invalid_argument);
+  EXPECT_THROW(dds::plant_id("acrobot"), std::invalid_argument);
 }
 
 TEST(ControllerIntake, AcceptsAndRaisesTheVersionFloor) {

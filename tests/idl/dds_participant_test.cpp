@@ -65,7 +65,7 @@ TEST(Dds, EveryPlantHasItsOwnWireIdAndAnUnknownOneIsRefused) {
   EXPECT_NE(msg::kPlantCartpole, msg::kPlantIb);
   EXPECT_NE(msg::kPlantCartpole, 0U);
   EXPECT_NE(msg::kPlantIb, 0U);
-  EXPECT_THROW(fuzzyrl::dds::plant_wire_id("mountaincar"), std::invalid_argument);
+  EXPECT_THROW(fuzzyrl::dds::plant_wire_id("acrobot"), std::invalid_argument);
   EXPECT_THROW(fuzzyrl::dds::plant_wire_id(""), std::invalid_argument);
 }
 

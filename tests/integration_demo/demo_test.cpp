@@ -246,6 +246,31 @@ TEST(IntegrationDemo, IbQuickDemoSwapsAnFpsrlPolicyLive) {
   fs::remove_all(dir);
 }
 
+// The third plant through the same demo: data recorded live under random forces, a
+// model, FPSRL, hot swap. The final version must beat the exploration live and reach
+// and hold the goal from most of the registry's test starts on the real plant (the
+// quick plan's runs measured 100 %).
+TEST(IntegrationDemo, MountainCarQuickDemoSwapsInAPolicyThatHoldsTheGoal) {
+  const fs::path dir = fs::temp_directory_path() / ("fuzzyrl_demo_mountaincar_test_" + std::to_string(::getpid()));
+  const DemoRun run = run_demo(dir, 214, "--plant mountaincar --quick --no-plots");
+  ASSERT_EQ(run.rc, 0) << run.err;
+  const auto report = nlohmann::json::parse(slurp(dir / "out.json"));
+  ASSERT_TRUE(report.is_object());
+  EXPECT_TRUE(report["ok"].get<bool>()) << report.dump(2);
+  EXPECT_GE(report["swaps"].get<int>(), 1) << report.dump(2);
+  ASSERT_TRUE(report["exploration_penalty"].is_number()) << report.dump(2);
+  ASSERT_TRUE(report["final_penalty"].is_number()) << report.dump(2);
+  EXPECT_LT(report["final_penalty"].get<double>(), report["exploration_penalty"].get<double>()) << report.dump(2);
+  const auto& real = report["final_real_test"];
+  ASSERT_TRUE(real.is_object() && real.contains("success_rate")) << report.dump(2);
+  EXPECT_EQ(real["horizon"].get<int>(), 200);
+  EXPECT_GE(real["success_rate"].get<double>(), 0.5) << real.dump();
+  const auto final_version = report["final_version"].get<std::uint64_t>();
+  const auto policy = nlohmann::json::parse(slurp(dir / "run" / "trainer" / "policies" / ("v" + std::to_string(final_version) + ".json")));
+  EXPECT_EQ(policy["plant"], "mountaincar");
+  fs::remove_all(dir);
+}
+
 }  // namespace
 
 // Options the demo cannot honour are refused before any process starts, naming the

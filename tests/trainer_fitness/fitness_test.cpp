@@ -133,7 +133,7 @@ TEST(Fitness, PaperDefaults) {
   r = resolve(s);
   EXPECT_EQ(r.horizon, 100);
   EXPECT_DOUBLE_EQ(r.gamma, 0.97);
-  s.plant = "mountaincar";
+  s.plant = "acrobot";
   EXPECT_THROW(resolve(s), std::invalid_argument);
 }
 

@@ -421,7 +421,7 @@ const Registrar kRegistrar{"compare", [](CLI::App& app) {
   cmd->add_option("--states", o->setup.states, "Start-state set: test (default, as evaluate) or train");
   cmd->add_flag("--real", o->setup.real, "Rollouts through the real plant library (the default)");
   cmd->add_option("--model", o->setup.model_path, "World model file: rollouts through the model instead");
-  cmd->add_option("--plant", o->setup.plant, "cartpole or ib (default: the plant the policies name; must agree)");
+  cmd->add_option("--plant", o->setup.plant, "cartpole, ib or mountaincar (default: the plant the policies name; must agree)");
   add_fitness_setup_options(cmd, o->setup);
   cmd->add_option("--out", o->out_dir,
                   "Folder for compare.csv (the per-state table), compare.json (the --json object) and compare.png "

@@ -99,7 +99,7 @@ void run(const DatasetOptions& o) {
 const Registrar kRegistrar{"dataset", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("dataset", "Generate a batch data set with the paper's protocol (CSV)");
   auto o = std::make_shared<DatasetOptions>();
-  cmd->add_option("--plant", o->plant, "cartpole (100 x 100 steps) or ib (10 setpoints x 10 x 1000 steps)")
+  cmd->add_option("--plant", o->plant, "cartpole (100 x 100 steps), ib (10 setpoints x 10 x 1000 steps) or mountaincar (100 x 100 steps)")
       ->required()
       ->check(CLI::IsMember(plants::plant_names()));
   cmd->add_option("--out", o->out, "Output CSV file")->required();

@@ -247,8 +247,33 @@ DemoPlan ib_plan(bool quick, const std::string& method) {
   return p;
 }
 
+// The mountain car plan: as the cart-pole's, FPSRL on data recorded live under random
+// forces, at the registry's T = 200 (4 s episodes at 50 Hz). Offline on 10,000 rows
+// (`fuzzyrl dataset --plant mountaincar`) 2 rules and 10,000 evaluations reached the
+// goal from all 100 test starts (docs/notes/cartpole.md), so the plan is small: 60 s of
+// recording (3,000 transitions), 4 rounds of 100 x 50 from 100 start states.
+DemoPlan mountaincar_plan(bool quick) {
+  DemoPlan p;
+  p.episode_steps = 200;
+  p.record_s = quick ? 30 : 60;
+  p.rules = 2;
+  p.particles = quick ? 30 : 100;
+  p.iterations = quick ? 20 : 50;
+  p.rounds = quick ? 2 : 4;
+  p.states = quick ? 30 : 100;
+  p.horizon = 200;
+  p.until_live_success = quick ? 2 : 3;
+  p.failure_penalty = 0;
+  p.swarms = 1;
+  p.search_s = quick ? 60 : 120;
+  p.watch_episodes = quick ? 3 : 5;
+  p.deadline_s = quick ? 180 : 300;
+  return p;
+}
+
 DemoPlan plan_for(const std::string& plant, bool quick, const std::string& ib_method) {
   if (plant == "ib") return ib_plan(quick, ib_method);
+  if (plant == "mountaincar") return mountaincar_plan(quick);
   DemoPlan p;
   if (quick) {
     // The recording is the long part (real time); the search is cheap at 30 states x
@@ -281,7 +306,9 @@ DemoPlan plan_for(const std::string& plant, bool quick, const std::string& ib_me
 // at the live setpoint (the test seeds), summed undiscounted over the episode as the
 // live return, beside the hold (zero deltas) on the same states. Null where it cannot
 // be computed.
-nlohmann::json real_test_figures(const DemoPlan& plan, bool ib, const fs::path& trainer_dir, std::uint64_t version) {
+nlohmann::json real_test_figures(const DemoPlan& plan, const std::string& plant, const fs::path& trainer_dir,
+                                 std::uint64_t version) {
+  const bool ib = plant == "ib";
   const fs::path file = trainer_dir / "policies" / ("v" + std::to_string(version) + ".json");
   if (version == 0 || !fs::exists(file)) return nullptr;
   try {
@@ -297,7 +324,7 @@ nlohmann::json real_test_figures(const DemoPlan& plan, bool ib, const fs::path& 
       setup.horizon = plan.episode_steps;
       setup.gamma = 1.0;
     } else {
-      setup.plant = "cartpole";
+      setup.plant = plant;  // the registry's T and gamma
       setup.n_states = 100;
     }
     auto engine = trainer::make_fitness_engine(setup);
@@ -365,10 +392,12 @@ struct StatusWatch {
 };
 
 void run_demo(const DemoOptions& o) {
-  if (o.plant != "cartpole" && o.plant != "ib") throw UserError("--plant must be cartpole or ib, got '" + o.plant + "'");
+  if (o.plant != "cartpole" && o.plant != "ib" && o.plant != "mountaincar") {
+    throw UserError("--plant must be cartpole, ib or mountaincar, got '" + o.plant + "'");
+  }
   const bool ib = o.plant == "ib";
   if (o.method != "fpsrl" && o.method != "fgprl") throw UserError("--method must be fpsrl or fgprl, got '" + o.method + "'");
-  if (!ib && o.method != "fpsrl") throw UserError("--method fgprl: the cart-pole demo runs FPSRL (the IB runs either)");
+  if (!ib && o.method != "fpsrl") throw UserError("--method fgprl: the " + o.plant + " demo runs FPSRL (the IB runs either)");
   DemoPlan plan = plan_for(o.plant, o.quick, o.method);
   if (o.states > 0) plan.states = o.states;
   if (o.live_episodes >= 0) plan.live_episodes = o.live_episodes;
@@ -622,8 +651,8 @@ void run_demo(const DemoOptions& o) {
                      e["reinstates"].dump().c_str(), e.value("live_penalty", 0.0), e["version"].dump().c_str());
       } else if (ev == "live_goal") {
         const char* outcome = !e.value("met", false)                    ? "goal NOT reached in the search time"
-                              : e.value("met_after_search_time", false) ? "the pole swings up and stays up (the streak ended after the search time)"
-                                                                        : "the pole swings up and stays up";
+                              : e.value("met_after_search_time", false) ? "the goal is reached and held (the streak ended after the search time)"
+                                                                        : "the goal is reached and held";
         std::fprintf(stderr, "demo [%5.1fs] trainer: %s (v%s, %s live episodes in a row held the goal, %s extra rounds)\n",
                      elapsed(), outcome,
                      e["version"].dump().c_str(), e["streak"].dump().c_str(), e["extra_rounds"].dump().c_str());
@@ -781,7 +810,7 @@ void run_demo(const DemoOptions& o) {
   }
   // Offline, seconds at most: the final policy on the real plant from the test states.
   report["final_real_test"] = final_version && final_version != explore_version
-                                  ? real_test_figures(plan, ib, run / "trainer", final_version)
+                                  ? real_test_figures(plan, o.plant, run / "trainer", final_version)
                                   : nlohmann::json(nullptr);
   if (!failure.empty()) report["failure"] = failure;
   if (status) {
@@ -810,7 +839,7 @@ void run_demo(const DemoOptions& o) {
   if (!o.no_plots) {
     // Cart-pole: the final policy from the hanging state, offline on the real plant
     // (milliseconds), for the swing-up plot when no live episode of it swung up.
-    if (!ib && final_version && final_version != explore_version) {
+    if (o.plant == "cartpole" && final_version && final_version != explore_version) {
       const fs::path pol = run / "trainer" / "policies" / ("v" + std::to_string(final_version) + ".json");
       try {
         const std::string csv = policy_trace_csv("cartpole", {std::numbers::pi, 0.0, 0.0, 0.0},
@@ -872,7 +901,7 @@ void run_demo(const DemoOptions& o) {
     md << "Shadow promotion: on, but no candidate ran in shadow (none was published while another version was active)\n";
   }
   if (const nlohmann::json g = report.contains("trainer") ? report["trainer"]["live_goal"] : nlohmann::json(nullptr); g.is_object()) {
-    md << "Search until the pole holds: " << (g.value("met", false) ? "reached" : "NOT reached") << " (v" << g["version"].dump()
+    md << "Search until the goal holds: " << (g.value("met", false) ? "reached" : "NOT reached") << " (v" << g["version"].dump()
        << ": " << g["streak"].dump() << " of " << g["episodes"].dump() << " live episodes in a row held the goal; "
        << g["extra_rounds"].dump() << " rounds beyond the planned " << plan.rounds
        << (g.value("met_after_search_time", false) ? "; the streak ended after the search time" : "") << ")\n";
@@ -891,7 +920,7 @@ void run_demo(const DemoOptions& o) {
   }
   if (const nlohmann::json& a = report["final_after_search"]; a.is_object() && !ib) {
     md << "After the search: v" << a["version"] << " ran " << a["episodes"] << " more episodes, mean penalty "
-       << fixed(a["mean_penalty"].get<double>(), 1) << ", swung up and held in " << fixed(100.0 * a["success_rate"].get<double>(), 0)
+       << fixed(a["mean_penalty"].get<double>(), 1) << ", reached and held the goal in " << fixed(100.0 * a["success_rate"].get<double>(), 0)
        << " %\n";
   }
   if (const nlohmann::json& t = report["final_real_test"]; t.is_object() && t.contains("penalty")) {
@@ -902,7 +931,7 @@ void run_demo(const DemoOptions& o) {
          << fixed(t["hold_return"].get<double>(), 1) << ")\n";
     } else {
       md << "penalty " << fixed(t["penalty"].get<double>(), 1) << " (T = " << t["horizon"] << ", gamma "
-         << t["gamma"].get<double>() << "), swung up from " << fixed(100.0 * t["success_rate"].get<double>(), 0) << " %\n";
+         << t["gamma"].get<double>() << "), reached and held the goal from " << fixed(100.0 * t["success_rate"].get<double>(), 0) << " %\n";
     }
   }
   if (status) {
@@ -932,7 +961,8 @@ void run_demo(const DemoOptions& o) {
 const Registrar kRegistrar{"demo", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("demo", "The main demo: plant, controller and trainer as processes; learn and hot-swap");
   auto o = std::make_shared<DemoOptions>();
-  cmd->add_option("--plant", o->plant, "cartpole (FPSRL on data recorded live) or ib (on a generated batch data set)")
+  cmd->add_option("--plant", o->plant,
+                  "cartpole or mountaincar (FPSRL on data recorded live) or ib (on a generated batch data set)")
       ->capture_default_str();
   cmd->add_option("--method", o->method,
                   "the search: fpsrl (cart-pole; IB: 2 rules per action on the first 2 PSO-P + AMIFS features of "

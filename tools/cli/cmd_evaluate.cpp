@@ -110,7 +110,7 @@ void run(Options o) {
 const Registrar kRegistrar{"evaluate", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("evaluate", "Fitness F of a policy on a world model (F~) or the real plant (F)");
   auto o = std::make_shared<Options>();
-  cmd->add_option("--plant", o->setup.plant, "cartpole or ib")->required();
+  cmd->add_option("--plant", o->setup.plant, "cartpole, ib or mountaincar")->required();
   cmd->add_option("--policy", o->policy, "Policy file (JSON)")->required();
   cmd->add_option("--model", o->setup.model_path, "World model file: rollouts through the model");
   cmd->add_flag("--real", o->setup.real, "Rollouts through the real plant library");

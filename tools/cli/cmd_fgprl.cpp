@@ -295,7 +295,7 @@ const Registrar kRegistrar{"fgprl", [](CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "fgprl", "FGPRL: strongly typed GP of fuzzy policies on a world model; writes a Pareto front over complexity");
   auto o = std::make_shared<Options>();
-  cmd->add_option("--plant", o->plant, "cartpole or ib")->required();
+  cmd->add_option("--plant", o->plant, "cartpole, ib or mountaincar")->required();
   cmd->add_option("--model", o->model, "World model file (fuzzyrl model train)")->required();
   cmd->add_option("--data", o->data,
                   "Data set CSV: float bounds from its observed ranges; IB start states (default: the model's)");

@@ -315,7 +315,7 @@ void run(Options o) {
 const Registrar kRegistrar{"fpsrl", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("fpsrl", "FPSRL: particle swarm over a fixed fuzzy rule structure on a world model");
   auto o = std::make_shared<Options>();
-  cmd->add_option("--plant", o->plant, "cartpole or ib")->required();
+  cmd->add_option("--plant", o->plant, "cartpole, ib or mountaincar")->required();
   cmd->add_option("--model", o->model, "World model file (fuzzyrl model train)")->required();
   cmd->add_option("--rules", o->rules, "Rules per rule base (cart-pole: 2, 4, 6, 8 in the paper)")->required();
   cmd->add_option("--inputs", o->inputs,

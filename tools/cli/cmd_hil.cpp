@@ -119,7 +119,7 @@ const Registrar kRegistrar{"hil~run", [](CLI::App& app) {
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
   cmd->add_flag("--json", o->json, "Print the report as one JSON object");
   cmd->add_flag("--require-goal", o->require_goal,
-                "exit 1 also when an episode misses the goal (the control verdict; cart-pole only)");
+                "exit 1 also when an episode misses the goal (the control verdict; plants with a goal: cart-pole, mountain car)");
   cmd->add_option("--progress", o->progress_s, "seconds of wall time between progress lines on stderr (0: none)")
       ->check(CLI::Range(0.0, 1e6));
   cmd->add_flag("--quiet", o->quiet, "no start and progress lines on stderr");

@@ -133,7 +133,7 @@ const Registrar kRegistrar{"model", [](CLI::App& app) {
 
   auto t = std::make_shared<TrainOptions>();
   auto* train = cmd->add_subcommand("train", "Learn a world model from a data set (progress on stderr)");
-  train->add_option("--plant", t->plant, "cartpole or ib")->required();
+  train->add_option("--plant", t->plant, "cartpole, ib or mountaincar")->required();
   train->add_option("--data", t->data, "Data set CSV (fuzzyrl dataset)")->required();
   train->add_option("--out", t->out, "Model file to write (JSON)")->required();
   train->add_option("--seed", t->seed, "Seed of the split, initialisation and minibatches");

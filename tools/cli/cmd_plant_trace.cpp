@@ -236,7 +236,7 @@ CLI::App* plant_group(CLI::App& app) {
 const Registrar kRegistrar{"plant~trace", [](CLI::App& app) {
   auto* cmd = plant_group(app)->add_subcommand("trace", "Step a plant through a CSV of actions, or under a policy; print the state after each step");
   auto o = std::make_shared<TraceOptions>();
-  cmd->add_option("--plant", o->plant, "cartpole or ib")->required();
+  cmd->add_option("--plant", o->plant, "cartpole, ib or mountaincar")->required();
   cmd->add_option("--init", o->init,
                   "Initial full state, comma-separated (cartpole: THETA,THETA_DOT,RHO,RHO_DOT); default: reset from --seed");
   cmd->add_option("--actions", o->actions, "CSV file, one action per line");

@@ -331,7 +331,7 @@ void add_random(CLI::App& parent) {
   auto seed = std::make_shared<std::uint64_t>(1);
   auto options = std::make_shared<RandomPolicyOptions>();
   auto out = std::make_shared<std::string>();
-  cmd->add_option("--plant", *plant, "cartpole or ib")->required();
+  cmd->add_option("--plant", *plant, "cartpole, ib or mountaincar")->required();
   cmd->add_option("--seed", *seed, "Random seed (default 1)");
   cmd->add_option("--rules", options->rules_per_base, "Rules per rule base (default 2)");
   cmd->add_option("--inputs-per-rule", options->inputs_per_rule, "Inputs per rule, 0 = all candidates (default 4)");

@@ -32,7 +32,7 @@ const Registrar kRegistrar{"trainer", [](CLI::App& app) {
   auto* cmd = group->add_subcommand("run", "Record or load data, train world models, search policies, publish the better ones");
   auto o = std::make_shared<TrainerOptions>();
   auto& c = o->config;
-  cmd->add_option("--plant", c.plant, "cartpole or ib (ib: --data only)")->capture_default_str();
+  cmd->add_option("--plant", c.plant, "cartpole, ib or mountaincar (ib: --data only)")->capture_default_str();
   cmd->add_option("--method", c.method, "fpsrl or fgprl")->capture_default_str();
   cmd->add_option("--data", c.data_path, "data set CSV (as written by `fuzzyrl dataset`)");
   cmd->add_option("--record", c.record_seconds, "record this many seconds of exploration from the live topics");

@@ -12,7 +12,8 @@ Writes into RUN_DIR:
                       rad, and ends in the goal); without one, the offline rollout of the final
                       policy from the hanging state the demo wrote (swingup_offline.csv, `fuzzyrl
                       plant trace --policy`), titled as such; without that, its best episode
-  trajectory.png      IB: consumption c and fatigue f over the best episode of the final policy
+  trajectory.png      IB: consumption c and fatigue f (mountain car: position and velocity) over
+                      the best episode of the final policy
   rules.png           the final policy's membership functions, one panel per input, with units,
                       the range of the data it was learned from (trainer/data.csv) shaded
 """
@@ -34,8 +35,11 @@ from policy_rules import axis_label, axis_span, base_input, data_ranges  # noqa:
 # Per plant: the two recorded observations drawn for the best episode, and the
 # action drawn below them (cart-pole).
 TRACES = {"cartpole": (("obs_theta", "theta [rad]"), ("obs_rho", "rho [m]")),
+          "mountaincar": (("obs_position", "position"), ("obs_velocity", "velocity")),
           "ib": (("obs_c", "consumption c"), ("obs_f", "fatigue f"))}
-ACTION = {"cartpole": ("act_force", "force [N]")}
+ACTION = {"cartpole": ("act_force", "force [N]"), "mountaincar": ("act_force", "force")}
+# Plants whose reward is 0 in a goal and -1 outside (plants/registry.hpp, has_goal).
+GOAL_PLANTS = {"cartpole", "mountaincar"}
 # The cart-pole's goal (|theta| < 0.5 rad and |rho| < 0.5 m) and a hanging start.
 GOAL = 0.5
 HANGING = 2.5
@@ -48,7 +52,8 @@ def load_steps(path):
     rows, starts = [], {}
     with open(path, newline="") as f:
         reader = csv.DictReader(f)
-        plant = "cartpole" if "obs_theta" in (reader.fieldnames or []) else "ib"
+        fields = reader.fieldnames or []
+        plant = next((name for name, ((a, _), _) in TRACES.items() if a in fields), "ib")
         (a, _), (b, _) = TRACES[plant]
         act = ACTION.get(plant, (None,))[0]
         for r in reader:
@@ -113,6 +118,7 @@ def main(run):
     final = summary.get("active_version") or 0
     steps, starts, plant = load_steps(os.path.join(run, "plant_record.csv"))
     cartpole = plant == "cartpole"
+    goal_plant = plant in GOAL_PLANTS
     period = period_of(steps)
     # Episode length: the most common number of steps per episode.
     counts = {}
@@ -162,12 +168,12 @@ def main(run):
     if mixed:
         x, y = zip(*mixed)
         ax.plot(x, y, "x", color="grey", label="swap during episode")
-    top = steps_per_episode if cartpole else max([e[3] for e in episodes] or [1.0])
+    top = steps_per_episode if goal_plant else max([e[3] for e in episodes] or [1.0])
     for t, v in swaps:
         ax.axvline(t, color="red", lw=0.8, ls="--")
         ax.text(t, top * 1.01, f"v{v}", color="red", fontsize=8, ha="center")
-    ax.set_xlabel("plant time [s]" if cartpole else "plant time [IB steps, one per 20 ms of wall time]")
-    if cartpole:
+    ax.set_xlabel("plant time [s]" if goal_plant else "plant time [IB steps, one per 20 ms of wall time]")
+    if goal_plant:
         ax.set_ylabel(f"live penalty [steps outside the goal of {steps_per_episode}]")
     else:
         ax.set_ylabel(f"live cost per episode [sum of c + 3f over {steps_per_episode} steps]")

@@ -1,4 +1,5 @@
-// World models: data-set checks, the cart-pole and IB models, training, files, eval.
+// World models: data-set checks, the cart-pole, IB and state models, training, files,
+// eval.
 #include "trainer/model/world_model.hpp"
 
 #include <algorithm>
@@ -8,10 +9,12 @@
 #include <mutex>
 #include <numbers>
 #include <random>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
+#include "plants/registry.hpp"
 #include "rt_controller/policy/bounded_json.hpp"
 #include "rt_controller/policy/input_file.hpp"
 #include "trainer/model/ib_model.hpp"
@@ -31,7 +34,6 @@ constexpr double kGoal = 0.5;
 
 const std::array<const char*, 4> kCartState{"theta", "theta_dot", "rho", "rho_dot"};
 const std::array<const char*, 6> kIbObsNames{"v", "g", "h", "p", "c", "f"};
-const std::array<const char*, 3> kIbActions{"delta_v", "delta_g", "delta_h"};
 
 double wrap(double a) {
   a = std::fmod(a + kPi, 2.0 * kPi);
@@ -39,21 +41,26 @@ double wrap(double a) {
   return a - kPi;
 }
 
+// The columns a model reads: the plant's observations, actions, next observations and
+// the reward.
 std::vector<std::string> required_columns(const std::string& plant) {
+  const plants::PlantInfo* info = plants::find_plant_info(plant);
+  if (info == nullptr) throw std::runtime_error("unknown plant '" + plant + "' (known: " + plants::known_plant_names() + ")");
+  const auto p = info->make();
   std::vector<std::string> cols{"traj", "step"};
-  if (plant == "cartpole") {
-    for (const char* s : kCartState) cols.emplace_back(s);
-    cols.emplace_back("force");
-    for (const char* s : kCartState) cols.push_back(std::string("next_") + s);
-  } else if (plant == "ib") {
-    for (const char* s : kIbObsNames) cols.emplace_back(s);
-    for (const char* s : kIbActions) cols.emplace_back(s);
-    for (const char* s : kIbObsNames) cols.push_back(std::string("next_") + s);
-  } else {
-    throw std::runtime_error("unknown plant '" + plant + "' (known: cartpole, ib)");
-  }
+  for (const std::string& s : p->observation_names()) cols.push_back(s);
+  for (const std::string& a : p->action_names()) cols.push_back(a);
+  for (const std::string& s : p->observation_names()) cols.push_back("next_" + s);
   cols.emplace_back("reward");
   return cols;
+}
+
+// The plants the generic state model serves: every plant but the two with models of
+// their own, whose observation is its whole state and whose reward is the goal rule.
+bool has_state_model(const std::string& plant) {
+  const plants::PlantInfo* info = plants::find_plant_info(plant);
+  return plant != "cartpole" && plant != "ib" && info != nullptr && info->observation_is_state && info->has_goal &&
+         info->in_goal != nullptr;
 }
 
 int col(const plants::Dataset& d, const std::string& name) {
@@ -364,6 +371,142 @@ class CartpoleModel final : public WorldModel {
   std::size_t scratch_ = 0;  // floats of tile scratch the widest network needs
 };
 
+// ---------------------------------------------------------------------------
+// The state model: plants whose observation is the whole state (the mountain car)
+// ---------------------------------------------------------------------------
+// One network maps (state, clamped action) to the change of every state variable
+// over one step (file key d_state); the predicted state is clipped into the plant's
+// observation ranges (for the mountain car its physical limits, which the real plant
+// clips to as well, so the clip is no speed limit the plant lacks), and the reward is
+// the plant's own goal rule on it (plants::PlantInfo::in_goal): 0 in the goal, else -1.
+class StateWorkspace final : public ModelWorkspace {
+ public:
+  StateWorkspace(int capacity, std::size_t variables, std::size_t inputs, std::size_t net_scratch)
+      : capacity_(capacity),
+        columns(inputs * static_cast<std::size_t>(capacity)),
+        absorbed(static_cast<std::size_t>(capacity)),
+        in(inputs * kTile),
+        scratch(net_scratch),
+        deltas(variables * kTile),
+        row(variables) {}
+  int capacity() const override { return capacity_; }
+  static constexpr int kTile = TileNetwork::kTile;
+  int capacity_;
+  std::vector<double> columns;  // step(): the states and actions transposed
+  std::vector<unsigned char> absorbed;
+  std::vector<float> in, scratch, deltas;
+  std::vector<double> row;  // one predicted state, for the goal rule
+};
+
+class StateModel final : public WorldModel {
+ public:
+  StateModel(const std::string& plant, Network net) : plant_(plant), net_(std::move(net)) {
+    const plants::PlantInfo& info = plants::plant_info(plant);
+    in_goal_ = info.in_goal;
+    const auto p = info.make();
+    ss_ = p->observation_names().size();
+    as_ = p->action_names().size();
+    for (const plants::Range& r : p->observation_ranges()) {
+      lo_.push_back(r.low);
+      hi_.push_back(r.high);
+    }
+    for (const plants::Range& r : p->action_ranges()) {
+      act_lo_.push_back(r.low);
+      act_hi_.push_back(r.high);
+    }
+    names_ = p->observation_names();
+    if (ss_ > 16 || as_ > 16) throw std::runtime_error("the state model takes at most 16 state variables and 16 actions");
+    const int inputs = static_cast<int>(ss_ + as_);
+    if (net_.inputs() != inputs || net_.outputs() != static_cast<int>(ss_) || net_.output != OutputKind::kLinear) {
+      throw std::runtime_error("network 'd_state' must map " + std::to_string(inputs) + " inputs to " + std::to_string(ss_) +
+                               " linear outputs");
+    }
+    tile_ = TileNetwork(FusedNetwork(net_));
+  }
+
+  const std::string& plant() const override { return plant_; }
+  std::size_t state_size() const override { return ss_; }
+  std::size_t action_size() const override { return as_; }
+  std::vector<std::string> predicted() const override {
+    std::vector<std::string> q = names_;
+    q.emplace_back("reward");
+    return q;
+  }
+
+  std::unique_ptr<ModelWorkspace> make_workspace(int capacity) const override {
+    return std::make_unique<StateWorkspace>(capacity, ss_, ss_ + as_, tile_.scratch_floats());
+  }
+
+  void step(ModelWorkspace& base, int n, const double* states, const double* actions, double* next,
+            double* rewards) const override {
+    auto& ws = static_cast<StateWorkspace&>(base);
+    const auto cap = static_cast<std::size_t>(ws.capacity());
+    constexpr std::size_t kMaxVars = 16;  // on the stack: step() never allocates
+    double* vars[kMaxVars];
+    const double* acts[kMaxVars];
+    for (std::size_t v = 0; v < ss_; ++v) vars[v] = ws.columns.data() + v * cap;
+    for (std::size_t j = 0; j < as_; ++j) acts[j] = ws.columns.data() + (ss_ + j) * cap;
+    for (int i = 0; i < n; ++i) {
+      const auto row = static_cast<std::size_t>(i);
+      for (std::size_t v = 0; v < ss_; ++v) vars[v][i] = states[row * ss_ + v];
+      for (std::size_t j = 0; j < as_; ++j) ws.columns[(ss_ + j) * cap + row] = actions[row * as_ + j];
+    }
+    step_columns(ws, n, vars, acts, rewards, ws.absorbed.data());
+    for (int i = 0; i < n; ++i) {
+      for (std::size_t v = 0; v < ss_; ++v) next[static_cast<std::size_t>(i) * ss_ + v] = vars[v][i];
+    }
+  }
+
+  bool has_column_step() const override { return true; }
+
+  // Tile by tile: the inputs as floats (actions clamped to their ranges, as the plant
+  // clamps them; NaN passes through), the network, then the update and the reward in
+  // double. A partial last tile is padded with zeros.
+  void step_columns(ModelWorkspace& base, int n, double* const* vars, const double* const* actions, double* rewards,
+                    unsigned char* absorbed) const override {
+    auto& ws = static_cast<StateWorkspace&>(base);
+    constexpr int kTile = StateWorkspace::kTile;
+    for (int i0 = 0; i0 < n; i0 += kTile) {
+      const int m = std::min(kTile, n - i0);
+      float* in = ws.in.data();
+      for (std::size_t v = 0; v < ss_; ++v) {
+        for (int j = 0; j < kTile; ++j) in[v * kTile + static_cast<std::size_t>(j)] = j < m ? static_cast<float>(vars[v][i0 + j]) : 0.0F;
+      }
+      for (std::size_t a = 0; a < as_; ++a) {
+        for (int j = 0; j < kTile; ++j) {
+          const double f = j < m ? actions[a][i0 + j] : 0.0;
+          const double c = f > act_hi_[a] ? act_hi_[a] : (f < act_lo_[a] ? act_lo_[a] : f);
+          in[(ss_ + a) * kTile + static_cast<std::size_t>(j)] = static_cast<float>(c);
+        }
+      }
+      tile_.forward_tile(in, ws.scratch.data(), ws.deltas.data());
+      for (int j = 0; j < m; ++j) {
+        for (std::size_t v = 0; v < ss_; ++v) {
+          const double x = vars[v][i0 + j] + static_cast<double>(ws.deltas[v * kTile + static_cast<std::size_t>(j)]);
+          const double c = x > hi_[v] ? hi_[v] : (x < lo_[v] ? lo_[v] : x);
+          vars[v][i0 + j] = c;
+          ws.row[v] = c;
+        }
+        rewards[i0 + j] = in_goal_(ws.row) ? 0.0 : -1.0;
+        absorbed[i0 + j] = 0;
+      }
+    }
+  }
+
+  bool in_goal(const double* state) const override { return in_goal_(std::span<const double>(state, ss_)); }
+  double flops_per_step() const override { return tile_.flops_per_sample(); }
+  nlohmann::json networks_json() const override { return {{"d_state", network_to_json(net_)}}; }
+
+ private:
+  std::string plant_;
+  Network net_;
+  TileNetwork tile_;
+  bool (*in_goal_)(std::span<const double>) = nullptr;
+  std::size_t ss_ = 0, as_ = 0;
+  std::vector<double> lo_, hi_, act_lo_, act_hi_;
+  std::vector<std::string> names_;
+};
+
 // Per state variable: the range over the rows' states and next states, widened by
 // `margin` of its width on both sides.
 CartpoleModel::Support cart_support(const plants::Dataset& d, const std::vector<std::size_t>& rows, double margin) {
@@ -447,6 +590,38 @@ MatrixF cart_targets(const plants::Dataset& d, const std::vector<std::size_t>& r
       v = std::clamp(d.at(r, reward) + 1.0, 0.0, 1.0);
     }
     y(0, static_cast<Eigen::Index>(i)) = static_cast<float>(v);
+  }
+  return y;
+}
+
+// The state model's network inputs (state, then the actions clamped to their ranges)
+// and targets (the change of each state variable), one column per row.
+MatrixF state_inputs(const plants::Dataset& d, const std::vector<std::size_t>& rows) {
+  const auto plant = plants::make_plant(d.plant);
+  std::vector<int> cols;
+  for (const std::string& s : plant->observation_names()) cols.push_back(col(d, s));
+  for (const std::string& a : plant->action_names()) cols.push_back(col(d, a));
+  const std::size_t ss = plant->observation_names().size();
+  MatrixF x(static_cast<Eigen::Index>(cols.size()), static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    for (std::size_t k = 0; k < cols.size(); ++k) {
+      double v = d.at(rows[i], cols[k]);
+      if (k >= ss) v = std::clamp(v, plant->action_ranges()[k - ss].low, plant->action_ranges()[k - ss].high);
+      x(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) = static_cast<float>(v);
+    }
+  }
+  return x;
+}
+
+MatrixF state_targets(const plants::Dataset& d, const std::vector<std::size_t>& rows) {
+  const auto plant = plants::make_plant(d.plant);
+  const std::vector<std::string>& names = plant->observation_names();
+  MatrixF y(static_cast<Eigen::Index>(names.size()), static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const int cur = col(d, names[k]), nxt = col(d, "next_" + names[k]);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      y(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) = static_cast<float>(d.at(rows[i], nxt) - d.at(rows[i], cur));
+    }
   }
   return y;
 }
@@ -568,11 +743,12 @@ void ib_window(const plants::Dataset& data, std::size_t row, std::size_t traj_be
 
 void model_state_of_row(const std::string& plant, const plants::Dataset& d, std::size_t row, std::size_t traj_begin,
                         double* out) {
-  if (plant == "cartpole") {
-    for (std::size_t k = 0; k < 4; ++k) out[k] = d.at(row, col(d, kCartState[k]));
-  } else {
+  if (plant == "ib") {
     ib_window(d, row, traj_begin, out);
+    return;
   }
+  const plants::Plant& p = plants::shared_plant(plant);
+  for (std::size_t k = 0; k < p.observation_names().size(); ++k) out[k] = d.at(row, col(d, p.observation_names()[k]));
 }
 
 std::uint64_t dataset_fingerprint(const plants::Dataset& data) {
@@ -606,8 +782,15 @@ ModelTrainConfig default_train_config(const std::string& plant) {
     c.net.batch_size = 128;
     c.net.patience = 12;
     c.net.learning_rate = 1e-3F;
+  } else if (has_state_model(plant)) {
+    // The cart-pole's settings: a low-dimensional smooth map needs no more.
+    c.net.hidden = {32, 32};
+    c.net.max_epochs = 400;
+    c.net.batch_size = 64;
+    c.net.patience = 40;
+    c.net.learning_rate = 2e-3F;
   } else {
-    throw std::runtime_error("unknown plant '" + plant + "' (known: cartpole, ib)");
+    throw std::runtime_error("no world model for plant '" + plant + "' (known: " + plants::known_plant_names() + ")");
   }
   return c;
 }
@@ -650,6 +833,11 @@ std::unique_ptr<WorldModel> train_world_model(const plants::Dataset& data, const
     for (std::size_t k = 0; k + 1 < jobs.size(); ++k) deltas.push_back(jobs[k].result);
     model = std::make_unique<CartpoleModel>(std::move(deltas), jobs.back().result, config.cartpole_reward,
                                             cart_support(data, split.train_rows, config.support_margin));
+  } else if (has_state_model(plant)) {
+    add_job("d_state", state_inputs(data, split.train_rows), state_targets(data, split.train_rows),
+            state_inputs(data, split.val_rows), state_targets(data, split.val_rows), OutputKind::kLinear);
+    run_jobs(jobs, threads, progress);
+    model = std::make_unique<StateModel>(plant, jobs.front().result);
   } else {
     IbTrained ib = train_ib_model(data, split.train_rows, split.val_rows, split.row_traj_begin, config, progress);
     model = std::move(ib.model);
@@ -776,8 +964,10 @@ std::unique_ptr<WorldModel> parse_world_model(const std::string& text, const std
       model = std::make_unique<CartpoleModel>(std::move(deltas), net("goal"), reward, support);
     } else if (plant == "ib") {
       model = parse_ib_model(j, where);
+    } else if (has_state_model(plant)) {
+      model = std::make_unique<StateModel>(plant, net("d_state"));
     } else {
-      throw std::runtime_error("plant: unknown plant '" + plant + "' (known: cartpole, ib)");
+      throw std::runtime_error("plant: unknown plant '" + plant + "' (known: " + plants::known_plant_names() + ")");
     }
   } catch (const std::runtime_error& e) {
     const std::string msg = e.what();
@@ -823,11 +1013,8 @@ std::unique_ptr<WorldModel> load_world_model(const std::string& path, const std:
 namespace {
 
 void action_of_row(const std::string& plant, const plants::Dataset& d, std::size_t row, double* out) {
-  if (plant == "cartpole") {
-    out[0] = d.at(row, col(d, "force"));
-  } else {
-    for (std::size_t k = 0; k < 3; ++k) out[k] = d.at(row, col(d, kIbActions[k]));
-  }
+  const plants::Plant& p = plants::shared_plant(plant);
+  for (std::size_t k = 0; k < p.action_names().size(); ++k) out[k] = d.at(row, col(d, p.action_names()[k]));
 }
 
 // Predicted quantity q from the model's next state and reward, and its recorded value.
@@ -845,7 +1032,14 @@ std::vector<Quantity> quantities(const std::string& plant) {
             {"rho", 2, false, "next_rho", 0}, {"rho_dot", 3, false, "next_rho_dot", 0},
             {"goal", -1, false, "reward", 1.0}};
   }
-  return {{"c", 4, false, "next_c", 0}, {"f", 5, false, "next_f", 0}, {"reward", -1, false, "reward", 0}};
+  if (plant == "ib") return {{"c", 4, false, "next_c", 0}, {"f", 5, false, "next_f", 0}, {"reward", -1, false, "reward", 0}};
+  std::vector<Quantity> qs;
+  const auto p = plants::make_plant(plant);
+  for (std::size_t k = 0; k < p->observation_names().size(); ++k) {
+    qs.push_back({p->observation_names()[k], static_cast<int>(k), false, "next_" + p->observation_names()[k], 0});
+  }
+  qs.push_back({"reward", -1, false, "reward", 0});
+  return qs;
 }
 
 double error_of(const Quantity& q, const plants::Dataset& d, std::size_t row, const double* next, double reward) {
@@ -859,7 +1053,7 @@ double error_of(const Quantity& q, const plants::Dataset& d, std::size_t row, co
 nlohmann::json evaluate_world_model(const WorldModel& model, const plants::Dataset& data, int horizon) {
   const std::string& plant = model.plant();
   check_dataset(data, plant, "data set", 2);
-  const int k_steps = horizon > 0 ? horizon : (plant == "cartpole" ? 50 : 100);
+  const int k_steps = horizon > 0 ? horizon : (plant == "ib" ? 100 : 50);
   const std::vector<TrajectoryRange> trajs = trajectories(data);
 
   // Held-out trajectories: those recorded at training when this is the training set.
