@@ -6,14 +6,12 @@
 
 #include "plants/dataset/dataset.hpp"
 #include "plants/ib/ib_plant.hpp"
+#include "plants/random.hpp"
 
 namespace fuzzyrl::hil {
 
 std::uint64_t episode_seed(std::uint64_t master_seed, std::uint64_t episode) {
-  std::uint64_t z = master_seed + 0x9E3779B97F4A7C15ULL * (episode + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+  return plants::splitmix64_nth(master_seed, episode);
 }
 
 std::unique_ptr<plants::Plant> make_hil_plant(const PlantChoice& choice) {

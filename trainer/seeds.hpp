@@ -6,14 +6,11 @@
 // Thread contract: pure functions.
 #include <cstdint>
 
+#include "plants/random.hpp"
+
 namespace fuzzyrl::trainer {
 
-inline std::uint64_t mix_seed(std::uint64_t z) {
-  z += 0x9E3779B97F4A7C15ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
+inline std::uint64_t mix_seed(std::uint64_t z) { return plants::splitmix64(z); }
 
 // One constant per kind of child, so no two kinds share seeds either.
 enum class SeedStream : std::uint64_t { kPsoRound = 1, kGpRound = 2, kIbNetwork = 3, kCartpoleNetwork = 4, kBenchPolicy = 5 };

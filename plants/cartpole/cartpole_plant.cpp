@@ -14,24 +14,17 @@
 #include <stdexcept>
 #include <string>
 
+#include "plants/random.hpp"
+
 namespace fuzzyrl::plants {
 namespace {
 
 constexpr int kCartJoint = 0;
 constexpr int kPoleJoint = 1;
 
-// One 64-bit draw from a seed (splitmix64's finaliser): the reset needs a single
-// uniform number, and a self-contained mixer keeps it identical on every platform.
-std::uint64_t mix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
-double unit_from_seed(std::uint64_t seed) {
-  return static_cast<double>(mix64(seed) >> 11) * 0x1.0p-53;  // [0, 1)
-}
+// One uniform draw in [0, 1) from a seed: the reset needs a single number, and our
+// own mixer keeps it identical on every platform.
+double unit_from_seed(std::uint64_t seed) { return unit_from_bits(splitmix64(seed)); }
 
 void require_positive(double value, const char* field) {
   if (!std::isfinite(value) || value <= 0.0) {

@@ -20,36 +20,25 @@
 
 #include "plants/ib/ib_plant.hpp"
 #include "plants/input_file.hpp"
+#include "plants/random.hpp"
 #include "plants/registry.hpp"
 
 namespace fuzzyrl::plants {
 namespace {
 
-constexpr std::uint64_t kGolden = 0x9E3779B97F4A7C15ULL;
-
-std::uint64_t mix64(std::uint64_t x) {
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
-// The k-th output of a splitmix64 stream started at `master`: independent seeds for
-// trajectory k (and for its parts) that do not depend on which thread runs it.
-std::uint64_t derive_seed(std::uint64_t master, std::uint64_t k) { return mix64(master + (k + 1) * kGolden); }
+// Independent seeds for trajectory k (and for its parts) that do not depend on which
+// thread runs it.
+std::uint64_t derive_seed(std::uint64_t master, std::uint64_t k) { return splitmix64_nth(master, k); }
 
 // A splitmix64 stream for the random actions: tiny, fast, identical everywhere.
 class ActionStream {
  public:
-  explicit ActionStream(std::uint64_t seed) : state_(seed) {}
+  explicit ActionStream(std::uint64_t seed) : stream_(seed) {}
   // Uniform in [low, high).
-  double uniform(double low, double high) {
-    state_ += kGolden;
-    const double unit = static_cast<double>(mix64(state_) >> 11) * 0x1.0p-53;
-    return low + (high - low) * unit;
-  }
+  double uniform(double low, double high) { return low + (high - low) * unit_from_bits(stream_.next()); }
 
  private:
-  std::uint64_t state_;
+  SplitMix64Stream stream_;
 };
 
 void append_number(std::string& out, double value) {

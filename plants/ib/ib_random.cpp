@@ -6,6 +6,8 @@
 #include <cmath>
 #include <string>
 
+#include "plants/random.hpp"
+
 namespace fuzzyrl::plants {
 
 const char* ib_draw_kind_name(IbDrawKind kind) {
@@ -117,20 +119,14 @@ int IbNumpyRandom::rand_int(int low, int high) {
 
 namespace {
 
-std::uint64_t splitmix64(std::uint64_t& x) {
-  std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 constexpr std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
 }  // namespace
 
 void IbFastRandom::seed_with(std::uint64_t seed) {
   // splitmix64 never yields four zero words, which xoshiro must avoid.
-  for (auto& word : s_) word = splitmix64(seed);
+  SplitMix64Stream stream(seed);
+  for (auto& word : s_) word = stream.next();
   has_gauss_ = false;
   gauss_ = 0.0;
 }

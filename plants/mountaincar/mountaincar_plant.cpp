@@ -8,19 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "plants/random.hpp"
+
 namespace fuzzyrl::plants {
 namespace {
-
-// A self-contained mixer (splitmix64's finaliser), so a seed gives the same start on
-// every platform and standard library.
-std::uint64_t mix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
-double unit(std::uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }  // [0, 1)
 
 class MountainCarState final : public PlantState {
  public:
@@ -63,10 +54,11 @@ class MountainCarPlant final : public Plant {
 
   void reset(PlantState& state, std::uint64_t seed) const override {
     MountainCarState& s = own(state);
-    const std::uint64_t a = mix64(seed);
-    const std::uint64_t b = mix64(a);
-    s.position = p_.min_position + (p_.max_position - p_.min_position) * unit(a);
-    s.velocity = -p_.max_speed + 2.0 * p_.max_speed * unit(b);
+    // Our own mixer, so a seed gives the same start on every platform and library.
+    const std::uint64_t a = splitmix64(seed);
+    const std::uint64_t b = splitmix64(a);
+    s.position = p_.min_position + (p_.max_position - p_.min_position) * unit_from_bits(a);
+    s.velocity = -p_.max_speed + 2.0 * p_.max_speed * unit_from_bits(b);
   }
 
   std::size_t full_state_size() const override { return 2; }

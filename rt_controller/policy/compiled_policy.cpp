@@ -71,7 +71,8 @@ inline double tanh_vectorisable(double y) {
 }
 
 // SplitMix64's finaliser: a bijective 64-bit mix whose output bits each depend on
-// every input bit.
+// every input bit. The one copy outside plants/random.hpp: the policy runtime (which
+// the controller links alone) may include nothing of ours.
 inline std::uint64_t mix64(std::uint64_t z) {
   z += 0x9e3779b97f4a7c15ULL;
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "plants/random.hpp"
+
 namespace fuzzyrl::trainer::fgprl {
 namespace {
 
@@ -551,12 +553,7 @@ std::string check_tree(const Tree& tree, const policy::PlantSpec& spec, const Tr
 }
 
 std::mt19937_64 derive_rng(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c) {
-  auto mix = [](std::uint64_t z) {
-    z += 0x9E3779B97F4A7C15ULL;
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  };
+  auto mix = [](std::uint64_t z) { return plants::splitmix64(z); };
   std::uint64_t h = mix(seed);
   h = mix(h ^ a);
   h = mix(h ^ (b + 0x632BE59BD9B4E019ULL));

@@ -15,6 +15,7 @@
 
 #include "plants/ib/ib_plant.hpp"
 #include "plants/plant.hpp"
+#include "plants/random.hpp"
 #include "plants/registry.hpp"
 #include "trainer/fitness/thread_pool.hpp"
 
@@ -25,19 +26,14 @@ constexpr int kIbHistory = 30;
 constexpr int kIbObs = 6;
 constexpr int kIbWindow = kIbHistory * kIbObs;
 
-std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
+std::uint64_t splitmix(std::uint64_t x) { return plants::splitmix64(x); }
 
 // Uniform [0, 1) from 53 bits, our own mapping so every platform draws the same.
 double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 const policy::PlantSpec& spec_of(const std::string& plant) {
   const policy::PlantSpec* spec = policy::find_plant_spec(plant);
-  if (spec == nullptr) throw std::invalid_argument("unknown plant '" + plant + "' (known: cartpole, ib)");
+  if (spec == nullptr) throw std::invalid_argument("unknown plant '" + plant + "' (known: " + plants::known_plant_names() + ")");
   return *spec;
 }
 

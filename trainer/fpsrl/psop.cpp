@@ -8,18 +8,14 @@
 #include <stdexcept>
 #include <thread>
 
+#include "plants/random.hpp"
 #include "rt_controller/policy/policy.hpp"
 #include "trainer/pso/pso.hpp"
 
 namespace fuzzyrl::trainer {
 namespace {
 
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
+std::uint64_t mix(std::uint64_t x) { return plants::splitmix64(x); }
 
 struct Candidate {
   std::size_t row;
