@@ -40,6 +40,8 @@ TRACES = {"cartpole": (("obs_theta", "theta [rad]"), ("obs_rho", "rho [m]")),
 ACTION = {"cartpole": ("act_force", "force [N]"), "mountaincar": ("act_force", "force")}
 # Plants whose reward is 0 in a goal and -1 outside (plants/registry.hpp, has_goal).
 GOAL_PLANTS = {"cartpole", "mountaincar"}
+# The mountain car's goal on its first trace (position >= 0.45, plants/mountaincar).
+ENDS_IN_GOAL = {"mountaincar": lambda position, velocity: position >= 0.45}
 # The cart-pole's goal (|theta| < 0.5 rad and |rho| < 0.5 m) and a hanging start.
 GOAL = 0.5
 HANGING = 2.5
@@ -235,7 +237,11 @@ def main(run):
                          f"theta {offline['theta'][0]:+.2f} rad after the first step; {ends}; "
                          f"{outside} of {len(offline['t'])} steps outside the goal")
     elif cands:
-        e = min(cands, key=lambda e: e[3])
+        # The best episode; for a goal plant the longest way that still ends in the goal
+        # (the best one often starts at the goal already).
+        ends = ENDS_IN_GOAL.get(plant)
+        held = [e for e in cands if ends and ends(e[5][-1], e[6][-1])]
+        e = max(held, key=lambda e: e[3]) if held else min(cands, key=lambda e: e[3])
         t = np.arange(len(e[5]))
         (_, label_a), (_, label_b) = TRACES[plant]
         fig, ax = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
