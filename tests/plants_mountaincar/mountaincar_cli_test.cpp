@@ -6,6 +6,7 @@
 // samples or differing from the in-process rollout.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -46,8 +47,21 @@ TEST(MountainCarCli, LearnsAPolicyOnAModelThatHoldsTheGoalOnTheRealPlant) {
   EXPECT_EQ(r["horizon"].get<int>(), 200);
   EXPECT_EQ(r["gamma"].get<double>(), 0.99);
   EXPECT_GE(r["success_rate"].get<double>(), 0.5) << real.out;
-  // The zero policy never gets out of the valley: the learned one is far better.
+  // The zero policy never gets out of the valley (penalty 86.6, the whole horizon): the
+  // learned one is far better, start state by start state.
   EXPECT_LT(r["penalty"].get<double>(), 80.0) << real.out;
+  {
+    std::ofstream zero(dir.file("zero.json"));
+    zero << R"({"format": "fuzzyrl.policy", "format_version": 1, "plant": "mountaincar", "version": 1,
+               "rule_bases": [{"action": "force", "alpha": 1.0, "rules": [{"output": 0.0, "dims": []}]}]})";
+  }
+  const auto cmp = run_command(kCli + " compare " + dir.file("policy.json") + " " + dir.file("zero.json") +
+                               " --real --states test --json");
+  ASSERT_EQ(cmp.exit_code, 0) << cmp.err;
+  const auto c = json_of(cmp);
+  EXPECT_GE(c["per_state"]["a_wins"].get<int>(), 50) << cmp.out;
+  EXPECT_EQ(c["held"]["b_only"].get<int>(), 0) << cmp.out;
+  EXPECT_TRUE(c["rows"][0]["start"].contains("position")) << cmp.out;
 }
 
 TEST(MountainCarCli, TheHarnessRunsTheScenarioInLockstepAndReachesTheGoal) {

@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "plants/dataset/dataset.hpp"
+#include "plants/registry.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
 #include "rt_controller/policy/policy_json.hpp"
 #include "tools/cli/command.hpp"
@@ -70,7 +71,7 @@ const char* winner_name(Winner w) { return w == Winner::kA ? "A" : w == Winner::
 // One start state: where it started and how both rollouts went.
 struct Row {
   int state = 0;
-  std::vector<double> start;  // cart-pole: theta, theta_dot, rho, rho_dot; IB: row, traj, step, p
+  std::vector<double> start;  // a goal plant's start state (cart-pole: theta, theta_dot, rho, rho_dot); IB: row, traj, step, p
   double ret_a = 0, ret_b = 0;
   bool held_a = false, held_b = false;
   Winner winner = Winner::kTie;
@@ -93,14 +94,15 @@ struct Tally {
 
 // Where: the cart-pole's start angle in three bands (the pole near upright, sideways,
 // near hanging), the IB's setpoint p of the start row (each value, or bands of 20 when
-// the data set has many).
+// the data set has many); other plants are not grouped.
 struct Group {
   std::string name;
   Tally tally;
 };
 
-std::vector<Group> group_rows(const std::vector<Row>& rows, bool cart) {
+std::vector<Group> group_rows(const std::vector<Row>& rows, bool cart, bool by_angle) {
   std::vector<Group> groups;
+  if (cart && !by_angle) return groups;
   if (cart) {
     groups = {{"near upright (|theta| < pi/3)", {}}, {"sideways (pi/3 <= |theta| < 2pi/3)", {}},
               {"near hanging (|theta| >= 2pi/3)", {}}};
@@ -131,9 +133,9 @@ std::vector<Group> group_rows(const std::vector<Row>& rows, bool cart) {
   return groups;
 }
 
-std::vector<std::string> start_columns(bool cart) {
-  return cart ? std::vector<std::string>{"theta", "theta_dot", "rho", "rho_dot"}
-              : std::vector<std::string>{"row", "traj", "step", "p"};
+// The start columns: a goal plant's state variables, or where an IB start row is.
+std::vector<std::string> start_columns(const std::string& plant, bool cart) {
+  return cart ? plants::shared_plant(plant).full_state_names() : std::vector<std::string>{"row", "traj", "step", "p"};
 }
 
 // The policy file, checked against the plant; every failure names the file.
@@ -164,11 +166,10 @@ std::vector<std::vector<double>> ib_starts_of(const trainer::FitnessSetup& setup
   return out;
 }
 
-void write_csv(const fs::path& path, const std::vector<Row>& rows, bool cart) {
+void write_csv(const fs::path& path, const std::vector<Row>& rows, const std::vector<std::string>& cols, bool cart) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw UserError("--out: cannot write '" + path.string() + "'");
   out << "state";
-  const std::vector<std::string> cols = start_columns(cart);
   const std::size_t n_start = rows.empty() ? cols.size() : rows[0].start.size();
   for (std::size_t k = 0; k < n_start; ++k) out << ',' << cols[k];
   out << ",return_a,return_b,difference" << (cart ? ",held_a,held_b" : "") << ",winner\n";
@@ -183,7 +184,8 @@ void write_csv(const fs::path& path, const std::vector<Row>& rows, bool cart) {
   if (!out) throw UserError("--out: writing '" + path.string() + "' failed");
 }
 
-void print_text(const nlohmann::json& j, const std::vector<Row>& rows, const std::vector<Group>& groups, bool cart) {
+void print_text(const nlohmann::json& j, const std::vector<Row>& rows, const std::vector<Group>& groups,
+                const std::vector<std::string>& cols, bool cart) {
   const auto& a = j["a"];
   const auto& b = j["b"];
   const std::string source = j["source"] == "real" ? std::string("the real plant") : j["model"].get<std::string>();
@@ -206,14 +208,13 @@ void print_text(const nlohmann::json& j, const std::vector<Row>& rows, const std
                 h["a_only"].get<int>(), h["b_only"].get<int>(), h["neither"].get<int>());
   }
   if (!groups.empty()) {
-    std::printf("  where (%s):\n", cart ? "the start angle" : "the start row's setpoint");
+    std::printf("  where (%s):\n", cart ? "the start angle" : "the start row's setpoint");  // only those two group
     for (const Group& g : groups) {
       std::printf("    %-36s %3d states: A wins %3d, ties %3d, B wins %3d, mean difference %+.4g\n", g.name.c_str(),
                   g.tally.n, g.tally.a, g.tally.tie, g.tally.b, g.tally.mean_diff());
     }
   }
   std::printf("\n%5s", "state");
-  const std::vector<std::string> cols = start_columns(cart);
   const std::size_t n_start = rows.empty() ? 0 : rows[0].start.size();
   for (std::size_t k = 0; k < n_start; ++k) std::printf(" %9s", cols[k].c_str());
   std::printf(" %11s %11s %11s%s %6s\n", "return_A", "return_B", "difference", cart ? " held_A held_B" : "", "winner");
@@ -264,8 +265,14 @@ void run(Options o) {
   }
   o.setup.plant = pol_a.plant;
   const policy::PlantSpec* spec = policy::find_plant_spec(o.setup.plant);
-  if (spec == nullptr) throw UserError(o.policy_a + ": plant '" + o.setup.plant + "' is neither cartpole nor ib");
-  const bool cart = o.setup.plant == "cartpole";
+  if (spec == nullptr) throw UserError(o.policy_a + ": plant '" + o.setup.plant + "' is not one of " + plants::known_plant_names());
+  // "cart": a goal plant that draws its own start states (cart-pole, mountain car): the
+  // rows show the start state and whether each rollout held the goal. Else the IB's
+  // data-set rows.
+  const plants::PlantInfo& info = plants::plant_info(o.setup.plant);
+  const bool cart = info.has_goal && info.evaluation_starts == plants::StartStates::kPlantReset;
+  const std::vector<std::string> cols = start_columns(o.setup.plant, cart);
+  const bool by_angle = !cols.empty() && cols.front() == "theta";
   if (!cart && o.setup.data_path.empty() && o.setup.ib_starts != "live") {
     throw UserError("--data: the IB draws its start states from a data set (or give --ib-starts live)");
   }
@@ -300,9 +307,8 @@ void run(Options o) {
     engine = trainer::make_fitness_engine(o.setup);
     if (cart) {
       const std::vector<double> flat = trainer::reset_start_states(o.setup.plant, res.n_states, o.setup.seed, o.setup.states == "test");
-      for (int s = 0; s < res.n_states; ++s) {
-        starts.emplace_back(flat.begin() + s * 4, flat.begin() + s * 4 + 4);
-      }
+      const auto size = static_cast<std::ptrdiff_t>(cols.size());
+      for (int s = 0; s < res.n_states; ++s) starts.emplace_back(flat.begin() + s * size, flat.begin() + (s + 1) * size);
     } else {
       starts = ib_starts_of(o.setup);
     }
@@ -338,7 +344,7 @@ void run(Options o) {
     (r.held_a ? (r.held_b ? both : a_only) : (r.held_b ? b_only : neither)) += 1;
     rows.push_back(std::move(r));
   }
-  const std::vector<Group> groups = group_rows(rows, cart);
+  const std::vector<Group> groups = group_rows(rows, cart, by_angle);
 
   trainer::FitnessSetup scored = o.setup;  // the states as scored
   scored.n_states = res.n_states;
@@ -367,7 +373,6 @@ void run(Options o) {
   }
   j["where"] = where;
   nlohmann::json table = nlohmann::json::array();
-  const std::vector<std::string> cols = start_columns(cart);
   for (const Row& r : rows) {
     nlohmann::json start = nlohmann::json::object();
     for (std::size_t k = 0; k < r.start.size(); ++k) start[cols[k]] = r.start[k];
@@ -383,7 +388,7 @@ void run(Options o) {
   j["rows"] = table;
 
   if (!o.out_dir.empty()) {
-    write_csv(out_dir / "compare.csv", rows, cart);
+    write_csv(out_dir / "compare.csv", rows, cols, cart);
     nlohmann::json files{{"csv", (out_dir / "compare.csv").string()}, {"json", (out_dir / "compare.json").string()}};
     j["files"] = files;
     // compare.json first (the plot script reads it for its title), then again with the plot's outcome.
@@ -408,7 +413,7 @@ void run(Options o) {
   if (o.json) {
     std::printf("%s\n", j.dump().c_str());
   } else {
-    print_text(j, rows, groups, cart);
+    print_text(j, rows, groups, cols, cart);
   }
 }
 

@@ -3,13 +3,13 @@
 
 #include <algorithm>
 #include <atomic>
-#include <functional>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <optional>
-#include <span>
 #include <random>
+#include <span>
 #include <stdexcept>
 #include <thread>
 
@@ -218,7 +218,7 @@ class ColumnEngine final : public FitnessEngine {
     for (Worker& w : workers_) {
       if (w.scratch.size() < scratch) w.scratch.resize(scratch);
     }
-    // Only the cart-pole prunes (see FitnessEngine::evaluate).
+    // Only goal plants prune (see FitnessEngine::evaluate).
     const bool prune = plants::plant_info(spec_.name).has_goal &&
                        std::any_of(floors.begin(), floors.end(), [](double f) { return std::isfinite(f); });
     // Tasks: whole policies with floors (a policy's ceiling needs all its columns),

@@ -52,7 +52,7 @@ struct FitnessResult {
 };
 
 struct FitnessSetup {
-  std::string plant;            // "cartpole" or "ib"
+  std::string plant;            // a plant of the registry (plants/registry.hpp)
   std::string model_path;       // world model file; empty => real plant
   bool real = false;            // true: the real plant library (model_path ignored)
   std::string data_path;        // IB: start states (and their full state for --real)
@@ -74,11 +74,11 @@ struct FitnessSetup {
   int n_states = 100;
   std::uint64_t seed = 1;
   int threads = 0;              // 0 => all cores
-  // Beyond the paper (cart-pole only; 0, the default, is the paper's F): subtracted
+  // Beyond the paper (goal plants only, plants::PlantInfo::has_goal; 0, the default, is the paper's F): subtracted
   // once from the return of every rollout that does not end in the goal. Discounting
   // makes a late fall nearly free in F (gamma^250 = 0.22); this prices not holding.
   double failure_penalty = 0;
-  // Beyond the paper (cart-pole only; 0, the default, is the paper's F): every step
+  // Beyond the paper (plants with a pole tip: the cart-pole; 0, the default, is the paper's F): every step
   // outside the goal also costs goal_shaping * (1 - exp(-d^2 / 2)) discounted, with d
   // the distance of the pole's tip (length 1 m) from where it is upright over the
   // track's centre. The paper's reward is -1 outside the goal whatever the state, so a
@@ -98,11 +98,11 @@ class FitnessEngine {
   // pruned (FitnessResult::pruned, fitness -inf). A particle swarm passes each
   // particle's personal best: a position that cannot beat it changes nothing in the
   // swarm, so its exact F is never needed and the search moves the same, bit for bit.
-  // Certain because every reward of the cart-pole model is <= 0 (the returns only
+  // Certain because every reward of a goal plant's model is 0 or -1 (the returns only
   // fall as a rollout goes on; failure_penalty and goal_shaping only subtract), and a
   // rollout absorbed at the data's edge costs a known amount from there to the end.
-  // Only the cart-pole model engine prunes; the IB model and the real engines score
-  // every policy in full.
+  // Only the model engine of a goal plant (cart-pole, mountain car) prunes; the IB
+  // model and the real engines score every policy in full.
   virtual void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out,
                         std::span<const double> floors) = 0;
   void evaluate(std::span<const policy::CompiledPolicy* const> policies, std::span<FitnessResult> out) {
