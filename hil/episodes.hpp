@@ -20,7 +20,7 @@ std::uint64_t episode_seed(std::uint64_t master_seed, std::uint64_t episode);
 
 // Which plant and its options.
 struct PlantChoice {
-  std::string name = "cartpole";  // "cartpole" or "ib"
+  std::string name = "cartpole";  // a plant of the registry (plants/registry.hpp)
   double ib_setpoint = 50.0;
   bool ib_stationary = true;
 };

@@ -2,8 +2,9 @@
 // Scenario files (TOML, comments allowed): what `fuzzyrl hil run` runs. See
 // hil/scenarios/*.toml for annotated examples. Keys:
 //
-//   name, plant ("cartpole"|"ib"), mode ("lockstep"|"realtime"), period (plant step in
-//   s, real time), steps (per episode), episodes, duration (s, 0 = none), seed,
+//   name, plant (a plant of plants/registry.hpp: "cartpole", "ib", "mountaincar"),
+//   mode ("lockstep"|"realtime"), period (plant step in s, real time), steps (per
+//   episode), episodes, duration (s, 0 = none), seed,
 //   policy (JSON policy file, relative to the scenario file), start_states (array of
 //   full plant states, cycled per episode) or start_from ("DATA.csv:ROW"),
 //   discovery_timeout (s), timeout (s, whole run bound), verify_lockstep (bool:

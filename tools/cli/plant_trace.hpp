@@ -11,7 +11,7 @@
 
 namespace fuzzyrl::cli {
 
-// Steps the real plant `plant` ("cartpole", "ib") for `steps` steps under `policy`
+// Steps the real plant `plant` ("cartpole", "ib", "mountaincar") for `steps` steps under `policy`
 // as episode 0 of the harness's reference rollout with master seed `seed`
 // (hil/rollout.hpp: the controller's observation window, so lagged inputs see the
 // history), from the full state `init`, or when it is empty from the plant's reset
