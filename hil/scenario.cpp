@@ -300,7 +300,7 @@ Scenario parse_scenario(const std::string& content, const std::string& source, c
   // A reset command carries at most kCommandStateSize values (idl PlantCommand.state);
   // a restarted plant node would wait for commands the runner already sent.
   constexpr std::size_t kCommandStateSize = 8;
-  bool fits = plants::make_plant(s.plant.name)->full_state_size() <= kCommandStateSize || s.start_from.empty();
+  bool fits = plants::shared_plant(s.plant.name).full_state_size() <= kCommandStateSize || s.start_from.empty();
   for (const auto& st : s.start_states) fits = fits && st.size() <= kCommandStateSize;
   if (episode_start == "command" && !fits) {
     fail(source, "episode_start", "\"command\" cannot carry a start state of more than 8 values; use \"plant\"");

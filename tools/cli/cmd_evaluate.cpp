@@ -39,7 +39,8 @@ void write_per_state(std::ofstream& out, const Options& o, const trainer::Resolv
   const std::vector<double> starts =
       own_starts ? trainer::reset_start_states(o.setup.plant, res.n_states, o.setup.seed, o.setup.states == "test")
                  : std::vector<double>{};
-  const std::vector<std::string> names = own_starts ? info.make()->full_state_names() : std::vector<std::string>{};
+  const std::vector<std::string> names =
+      own_starts ? plants::shared_plant(o.setup.plant).full_state_names() : std::vector<std::string>{};
   out << "state";
   for (const std::string& name : names) out << ',' << name;
   out << ",return" << (info.has_goal ? ",held\n" : "\n");

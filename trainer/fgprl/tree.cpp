@@ -553,11 +553,10 @@ std::string check_tree(const Tree& tree, const policy::PlantSpec& spec, const Tr
 }
 
 std::mt19937_64 derive_rng(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c) {
-  auto mix = [](std::uint64_t z) { return plants::splitmix64(z); };
-  std::uint64_t h = mix(seed);
-  h = mix(h ^ a);
-  h = mix(h ^ (b + 0x632BE59BD9B4E019ULL));
-  h = mix(h ^ (c + 0x8CB92BA72F3D8DD7ULL));
+  std::uint64_t h = plants::splitmix64(seed);
+  h = plants::splitmix64(h ^ a);
+  h = plants::splitmix64(h ^ (b + 0x632BE59BD9B4E019ULL));
+  h = plants::splitmix64(h ^ (c + 0x8CB92BA72F3D8DD7ULL));
   return std::mt19937_64(h);
 }
 

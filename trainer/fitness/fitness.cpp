@@ -26,10 +26,10 @@ constexpr int kIbHistory = 30;
 constexpr int kIbObs = 6;
 constexpr int kIbWindow = kIbHistory * kIbObs;
 
-std::uint64_t splitmix(std::uint64_t x) { return plants::splitmix64(x); }
+using plants::splitmix64;
 
 // Uniform [0, 1) from 53 bits, our own mapping so every platform draws the same.
-double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+double unit(std::mt19937_64& rng) { return plants::unit_from_bits(rng()); }
 
 const policy::PlantSpec& spec_of(const std::string& plant) {
   const policy::PlantSpec* spec = policy::find_plant_spec(plant);
@@ -509,7 +509,7 @@ class RealEngine final : public FitnessEngine {
   void rollout(const policy::CompiledPolicy& pol, std::size_t s, Worker& w, double& ret, double& shaping,
                unsigned char& success) const {
     const std::span<const double> full(&starts_.full[s * starts_.full_size], starts_.full_size);
-    plant_->set_full_state(*w.state, full, splitmix(seed_ ^ splitmix(s + 1)));
+    plant_->set_full_state(*w.state, full, splitmix64(seed_ ^ splitmix64(s + 1)));
     std::copy_n(&starts_.model[s * spec_.inputs.size()], spec_.inputs.size(), w.inputs.begin());
     double discount = 1.0;
     double last_reward = -1.0;
@@ -625,9 +625,9 @@ std::vector<double> reset_start_states(const std::string& plant, int n, std::uin
   if (info.evaluation_starts != plants::StartStates::kPlantReset || info.draw_evaluation_start == nullptr) {
     throw std::invalid_argument("plant '" + plant + "' draws its start states from a data set (--data)");
   }
-  const std::size_t size = info.make()->full_state_size();
+  const std::size_t size = plants::shared_plant(plant).full_state_size();
   // Two fixed streams: "train" and "test" differ in a constant mixed into the seed.
-  std::mt19937_64 rng(splitmix(seed ^ (test ? 0x7465737400000000ULL : 0x747261696E000000ULL)));
+  std::mt19937_64 rng(splitmix64(seed ^ (test ? 0x7465737400000000ULL : 0x747261696E000000ULL)));
   const std::function<double()> draw = [&rng] { return unit(rng); };
   std::vector<double> s(static_cast<std::size_t>(n) * size, 0.0);
   for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) info.draw_evaluation_start(draw, std::span(s).subspan(i * size, size));
@@ -644,7 +644,7 @@ std::vector<std::size_t> pick_disjoint(std::vector<std::size_t> eligible, int n,
     throw std::runtime_error("data set has " + std::to_string(eligible.size()) + " " + what + "; " +
                              std::to_string(need) + " are needed for disjoint train and test start states");
   }
-  std::mt19937_64 rng(splitmix(seed ^ 0x6962737461727473ULL));
+  std::mt19937_64 rng(splitmix64(seed ^ 0x6962737461727473ULL));
   // Fisher-Yates with our own index mapping (portable), only as far as needed.
   for (std::size_t i = 0; i < need; ++i) {
     const std::size_t j = i + static_cast<std::size_t>(unit(rng) * static_cast<double>(eligible.size() - i));
@@ -674,7 +674,7 @@ IbLiveStarts ib_live_starts(double setpoint, int n, std::uint64_t seed, bool tes
   std::vector<double> obs(plant->observation_names().size());
   for (std::size_t i = 0; i < count; ++i) {
     // The train and test sets draw from two streams, as the cart-pole's start states.
-    out.seeds[i] = splitmix(splitmix(seed ^ (test ? 0x6c69766574657374ULL : 0x6c69766574726e00ULL)) ^ splitmix(i + 1));
+    out.seeds[i] = splitmix64(splitmix64(seed ^ (test ? 0x6c69766574657374ULL : 0x6c69766574726e00ULL)) ^ splitmix64(i + 1));
     plant->reset(*state, out.seeds[i]);
     plant->observe(*state, obs);
     // A new episode's window is its first observation at every lag (the controller's

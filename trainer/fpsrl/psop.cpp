@@ -15,7 +15,7 @@
 namespace fuzzyrl::trainer {
 namespace {
 
-std::uint64_t mix(std::uint64_t x) { return plants::splitmix64(x); }
+using plants::splitmix64;
 
 struct Candidate {
   std::size_t row;
@@ -33,9 +33,9 @@ std::vector<Candidate> sample_rows(const plants::Dataset& data, std::size_t hist
     throw std::invalid_argument("psop: the data set has " + std::to_string(all.size()) +
                                 " rows with a complete history window; " + std::to_string(count) + " states requested");
   }
-  std::uint64_t state = mix(seed ^ 0x5053'4F50ULL);
+  std::uint64_t state = splitmix64(seed ^ 0x5053'4F50ULL);
   for (std::size_t i = 0; i < count; ++i) {
-    state = mix(state);
+    state = splitmix64(state);
     const std::size_t j = i + static_cast<std::size_t>(state % (all.size() - i));
     std::swap(all[i], all[j]);
   }
@@ -149,7 +149,7 @@ PsopLabels psop_label(const WorldModel& model, const plants::Dataset& data, cons
       PsoConfig pso;
       pso.particles = config.particles;
       pso.max_iterations = config.iterations;
-      pso.seed = mix(config.seed ^ mix(j + 1));
+      pso.seed = splitmix64(config.seed ^ splitmix64(j + 1));
       const PsoResult r = pso_maximize(
           bounds, [&rollout](std::span<const double> x, std::span<double> f) { rollout(x, f); }, pso);
       std::copy_n(r.best_position.begin(), out.action_size, out.actions.begin() + static_cast<std::ptrdiff_t>(j * out.action_size));

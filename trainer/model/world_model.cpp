@@ -46,11 +46,11 @@ double wrap(double a) {
 std::vector<std::string> required_columns(const std::string& plant) {
   const plants::PlantInfo* info = plants::find_plant_info(plant);
   if (info == nullptr) throw std::runtime_error("unknown plant '" + plant + "' (known: " + plants::known_plant_names() + ")");
-  const auto p = info->make();
+  const plants::Plant& p = plants::shared_plant(plant);
   std::vector<std::string> cols{"traj", "step"};
-  for (const std::string& s : p->observation_names()) cols.push_back(s);
-  for (const std::string& a : p->action_names()) cols.push_back(a);
-  for (const std::string& s : p->observation_names()) cols.push_back("next_" + s);
+  for (const std::string& s : p.observation_names()) cols.push_back(s);
+  for (const std::string& a : p.action_names()) cols.push_back(a);
+  for (const std::string& s : p.observation_names()) cols.push_back("next_" + s);
   cols.emplace_back("reward");
   return cols;
 }
@@ -403,18 +403,18 @@ class StateModel final : public WorldModel {
   StateModel(const std::string& plant, Network net) : plant_(plant), net_(std::move(net)) {
     const plants::PlantInfo& info = plants::plant_info(plant);
     in_goal_ = info.in_goal;
-    const auto p = info.make();
-    ss_ = p->observation_names().size();
-    as_ = p->action_names().size();
-    for (const plants::Range& r : p->observation_ranges()) {
+    const plants::Plant& p = plants::shared_plant(plant);
+    ss_ = p.observation_names().size();
+    as_ = p.action_names().size();
+    for (const plants::Range& r : p.observation_ranges()) {
       lo_.push_back(r.low);
       hi_.push_back(r.high);
     }
-    for (const plants::Range& r : p->action_ranges()) {
+    for (const plants::Range& r : p.action_ranges()) {
       act_lo_.push_back(r.low);
       act_hi_.push_back(r.high);
     }
-    names_ = p->observation_names();
+    names_ = p.observation_names();
     if (ss_ > 16 || as_ > 16) throw std::runtime_error("the state model takes at most 16 state variables and 16 actions");
     const int inputs = static_cast<int>(ss_ + as_);
     if (net_.inputs() != inputs || net_.outputs() != static_cast<int>(ss_) || net_.output != OutputKind::kLinear) {
@@ -597,16 +597,16 @@ MatrixF cart_targets(const plants::Dataset& d, const std::vector<std::size_t>& r
 // The state model's network inputs (state, then the actions clamped to their ranges)
 // and targets (the change of each state variable), one column per row.
 MatrixF state_inputs(const plants::Dataset& d, const std::vector<std::size_t>& rows) {
-  const auto plant = plants::make_plant(d.plant);
+  const plants::Plant& plant = plants::shared_plant(d.plant);
   std::vector<int> cols;
-  for (const std::string& s : plant->observation_names()) cols.push_back(col(d, s));
-  for (const std::string& a : plant->action_names()) cols.push_back(col(d, a));
-  const std::size_t ss = plant->observation_names().size();
+  for (const std::string& s : plant.observation_names()) cols.push_back(col(d, s));
+  for (const std::string& a : plant.action_names()) cols.push_back(col(d, a));
+  const std::size_t ss = plant.observation_names().size();
   MatrixF x(static_cast<Eigen::Index>(cols.size()), static_cast<Eigen::Index>(rows.size()));
   for (std::size_t i = 0; i < rows.size(); ++i) {
     for (std::size_t k = 0; k < cols.size(); ++k) {
       double v = d.at(rows[i], cols[k]);
-      if (k >= ss) v = std::clamp(v, plant->action_ranges()[k - ss].low, plant->action_ranges()[k - ss].high);
+      if (k >= ss) v = std::clamp(v, plant.action_ranges()[k - ss].low, plant.action_ranges()[k - ss].high);
       x(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) = static_cast<float>(v);
     }
   }
@@ -614,8 +614,8 @@ MatrixF state_inputs(const plants::Dataset& d, const std::vector<std::size_t>& r
 }
 
 MatrixF state_targets(const plants::Dataset& d, const std::vector<std::size_t>& rows) {
-  const auto plant = plants::make_plant(d.plant);
-  const std::vector<std::string>& names = plant->observation_names();
+  const plants::Plant& plant = plants::shared_plant(d.plant);
+  const std::vector<std::string>& names = plant.observation_names();
   MatrixF y(static_cast<Eigen::Index>(names.size()), static_cast<Eigen::Index>(rows.size()));
   for (std::size_t k = 0; k < names.size(); ++k) {
     const int cur = col(d, names[k]), nxt = col(d, "next_" + names[k]);
@@ -1034,10 +1034,8 @@ std::vector<Quantity> quantities(const std::string& plant) {
   }
   if (plant == "ib") return {{"c", 4, false, "next_c", 0}, {"f", 5, false, "next_f", 0}, {"reward", -1, false, "reward", 0}};
   std::vector<Quantity> qs;
-  const auto p = plants::make_plant(plant);
-  for (std::size_t k = 0; k < p->observation_names().size(); ++k) {
-    qs.push_back({p->observation_names()[k], static_cast<int>(k), false, "next_" + p->observation_names()[k], 0});
-  }
+  const std::vector<std::string>& names = plants::shared_plant(plant).observation_names();
+  for (std::size_t k = 0; k < names.size(); ++k) qs.push_back({names[k], static_cast<int>(k), false, "next_" + names[k], 0});
   qs.push_back({"reward", -1, false, "reward", 0});
   return qs;
 }
