@@ -57,6 +57,20 @@ std::vector<double> get_numbers(const toml::table& t, const std::string& source,
 
 }  // namespace
 
+std::optional<Trigger> trigger_from_name(const std::string& name) {
+  if (name == "time") return Trigger::kTime;
+  if (name == "observation") return Trigger::kObservation;
+  return std::nullopt;
+}
+
+const char* trigger_name(Trigger trigger) { return trigger == Trigger::kObservation ? "observation" : "time"; }
+
+Trigger parse_trigger(const std::string& name, const std::string& source) {
+  const std::optional<Trigger> trigger = trigger_from_name(name);
+  if (!trigger) fail(source, "trigger", "must be \"time\" or \"observation\", got \"" + name + "\"");
+  return *trigger;
+}
+
 ControllerConfig parse_config(const std::string& text, const std::string& source) {
   toml::table t;
   try {
@@ -77,7 +91,8 @@ ControllerConfig parse_config(const std::string& text, const std::string& source
   ControllerConfig c;
   c.plant = get(t, source, "plant", c.plant);
   c.rate_hz = get(t, source, "rate_hz", c.rate_hz);
-  c.trigger = get(t, source, "trigger", c.trigger);
+  const std::string trigger = get(t, source, "trigger", std::string(trigger_name(c.trigger)));
+  c.trigger = parse_trigger(trigger, source);
   c.watchdog_periods = get(t, source, "watchdog_periods", c.watchdog_periods);
   c.safe_action = get_numbers(t, source, "safe_action");
   c.policy_file = get(t, source, "policy_file", c.policy_file);
@@ -120,9 +135,6 @@ void check_config(const ControllerConfig& c, const std::string& source) {
   }
   if (!std::isfinite(c.rate_hz) || c.rate_hz <= 0.0 || c.rate_hz > 20000.0) {
     fail(source, "rate_hz", "must be in (0, 20000], got " + std::to_string(c.rate_hz));
-  }
-  if (c.trigger != "time" && c.trigger != "observation") {
-    fail(source, "trigger", "must be \"time\" or \"observation\", got \"" + c.trigger + "\"");
   }
   if (c.watchdog_periods < 1) fail(source, "watchdog_periods", "must be >= 1");
   if (!c.safe_action.empty() && c.safe_action.size() != spec->actions.size()) {

@@ -14,12 +14,19 @@
 
 namespace fuzzyrl::controller {
 
+// What starts a control cycle.
+enum class Trigger {
+  kTime,         // a cycle at each period deadline
+  kObservation,  // a cycle as soon as an observation arrives (the watchdog still runs once per period)
+};
+// "time" / "observation"; nullopt for anything else.
+std::optional<Trigger> trigger_from_name(const std::string& name);
+const char* trigger_name(Trigger trigger);
+
 struct ControllerConfig {
   std::string plant = "cartpole";       // a plant of policy::find_plant_spec()
   double rate_hz = 1000.0;              // controller cycle rate
-  // "time": a cycle at each period deadline; "observation": a cycle as soon as an
-  // observation arrives (the watchdog still runs at least once per period).
-  std::string trigger = "time";
+  Trigger trigger = Trigger::kTime;
   int watchdog_periods = 50;            // observation older than this many periods: HOLD
   std::vector<double> safe_action;      // one per plant action; empty = all zero
   std::string policy_file;              // initial policy (JSON), optional
@@ -52,6 +59,8 @@ class ConfigError : public std::runtime_error {
 ControllerConfig load_config(const std::string& path);
 // Parses TOML text; `source` names it in messages.
 ControllerConfig parse_config(const std::string& text, const std::string& source);
+// The trigger named `name`; throws ConfigError naming `source` and the key otherwise.
+Trigger parse_trigger(const std::string& name, const std::string& source);
 // Checks ranges and combinations; throws ConfigError naming the key.
 void check_config(const ControllerConfig& config, const std::string& source);
 

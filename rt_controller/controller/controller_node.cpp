@@ -143,7 +143,7 @@ ControllerNode::ControllerNode(const ControllerConfig& config, std::function<voi
   o.bumpless_max_step = config_.bumpless_max_step;
   o.bumpless_actions = config_.bumpless_actions;
   o.clock_ns = &monotonic_ns;
-  observation_trigger_ = config_.trigger == "observation";
+  observation_trigger_ = config_.trigger == Trigger::kObservation;
   core_ = std::make_unique<ControllerCore>(o);
   loop_ = std::make_unique<PeriodicLoop>(o.period_ns);
   intake_ = std::make_unique<PolicyIntake>(*spec_, core_->window_depth());

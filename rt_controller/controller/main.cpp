@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     if (priority) config.priority = *priority;
     if (cpu) config.cpu = *cpu;
     if (!transport.empty()) config.transport = transport;
-    if (!trigger.empty()) config.trigger = trigger;
+    if (!trigger.empty()) config.trigger = fuzzyrl::controller::parse_trigger(trigger, "command line");
     if (!policy_path.empty()) config.policy_file = policy_path;
     fuzzyrl::controller::check_config(config, "command line");
     node.emplace(config, log_line);
@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
   }
 
   log_line("plant " + config.plant + ", " + std::to_string(config.rate_hz) + " Hz, domain " +
-           std::to_string(config.domain) + ", transport " + config.transport + ", trigger " + config.trigger + ", watchdog " +
+           std::to_string(config.domain) + ", transport " + config.transport + ", trigger " + fuzzyrl::controller::trigger_name(config.trigger) + ", watchdog " +
            std::to_string(config.watchdog_periods) + " periods");
   node->start();
   log_line("running");

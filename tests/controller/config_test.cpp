@@ -50,8 +50,8 @@ trigger = "observation"
   EXPECT_EQ(c.transport, "shm");
   EXPECT_FALSE(c.action_reliable);
   EXPECT_EQ(c.seconds, 2.5);
-  EXPECT_EQ(c.trigger, "observation");
-  EXPECT_EQ(parse_config("", "t.toml").trigger, "time") << "time-triggered unless asked";
+  EXPECT_EQ(c.trigger, Trigger::kObservation);
+  EXPECT_EQ(parse_config("", "t.toml").trigger, Trigger::kTime) << "time-triggered unless asked";
 }
 
 TEST(ControllerConfig, TheDomainDefaultsToTheProjectsNotRos2s) {

@@ -16,7 +16,7 @@
 namespace fuzzyrl::trainer {
 namespace {
 
-std::vector<double> closed_loop_actions(const std::string& kind, std::uint64_t seed, double* max_abs_rho_dot) {
+std::vector<double> closed_loop_actions(ExplorationKind kind, std::uint64_t seed, double* max_abs_rho_dot) {
   const auto policy = exploration_policy("cartpole", kind, seed, 7);
   const auto& spec = *policy::find_plant_spec("cartpole");
   const auto compiled = policy::CompiledPolicy::compile(policy, spec);
@@ -38,9 +38,9 @@ std::vector<double> closed_loop_actions(const std::string& kind, std::uint64_t s
 }
 
 TEST(IntegrationDemoExploration, IsValidSeededAndVersioned) {
-  const auto a = exploration_policy("cartpole", "lattice", 3, 9);
-  const auto b = exploration_policy("cartpole", "lattice", 3, 9);
-  const auto c = exploration_policy("cartpole", "lattice", 4, 9);
+  const auto a = exploration_policy("cartpole", ExplorationKind::kLattice, 3, 9);
+  const auto b = exploration_policy("cartpole", ExplorationKind::kLattice, 3, 9);
+  const auto c = exploration_policy("cartpole", ExplorationKind::kLattice, 4, 9);
   EXPECT_NO_THROW(policy::validate(a, *policy::find_plant_spec("cartpole")));
   EXPECT_EQ(a.version, 9u);
   ASSERT_EQ(a.rule_bases.size(), 1u);
@@ -52,9 +52,10 @@ TEST(IntegrationDemoExploration, IsValidSeededAndVersioned) {
   }
   EXPECT_TRUE(same);
   EXPECT_TRUE(differs);
-  EXPECT_THROW(exploration_policy("ib", "uniform", 1, 1), std::invalid_argument);
-  EXPECT_THROW(exploration_policy("cartpole", "gaussian", 1, 1), std::invalid_argument);
-  const auto u = exploration_policy("cartpole", "uniform", 3, 9);
+  EXPECT_THROW(exploration_policy("ib", ExplorationKind::kUniform, 1, 1), std::invalid_argument);
+  EXPECT_THROW(parse_exploration("gaussian"), std::invalid_argument);
+  EXPECT_EQ(parse_exploration(exploration_name(ExplorationKind::kLattice)), ExplorationKind::kLattice);
+  const auto u = exploration_policy("cartpole", ExplorationKind::kUniform, 3, 9);
   EXPECT_EQ(u.kind, policy::PolicyKind::kUniformRandom);
   EXPECT_EQ(u.random_seed, 3u);
   EXPECT_EQ(u.version, 9u);
@@ -85,7 +86,7 @@ ForceStats force_stats(const std::vector<double>& a) {
 // forces: 6,000 actions, every bin near 600 (binomial sd ~23), lag-1 correlation ~0.
 TEST(IntegrationDemoExploration, UniformActionsAreUniformAndIndependentInClosedLoop) {
   double max_rho_dot = 0;
-  const auto a = closed_loop_actions("uniform", 1, &max_rho_dot);
+  const auto a = closed_loop_actions(ExplorationKind::kUniform, 1, &max_rho_dot);
   ASSERT_EQ(a.size(), 6000u);
   const ForceStats st = force_stats(a);
   for (int b : st.bins) {
@@ -97,7 +98,7 @@ TEST(IntegrationDemoExploration, UniformActionsAreUniformAndIndependentInClosedL
 
 TEST(IntegrationDemoExploration, LatticeActionsLookUniformlyRandom) {
   double max_rho_dot = 0;
-  const auto a = closed_loop_actions("lattice", 1, &max_rho_dot);
+  const auto a = closed_loop_actions(ExplorationKind::kLattice, 1, &max_rho_dot);
   ASSERT_EQ(a.size(), 6000u);
   const ForceStats st = force_stats(a);
   // Every bin within a factor 3 of the uniform 600 (measured on Bullet: the sparsest

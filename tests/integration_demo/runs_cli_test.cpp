@@ -90,4 +90,25 @@ TEST(RunsCli, DefaultRunFoldersGoUnderTheRunsRootAndAreListedWithTheirHeadline) 
   fs::remove_all(dir);
 }
 
+// The trainer's named choices are read by name: a wrong one is refused before anything
+// runs, naming the option and what it accepts, and no run folder is made.
+TEST(TrainerRunCli, AWrongNameOfAChoiceIsRefusedNamingTheOptionAndWhatItAccepts) {
+  const fs::path root = fs::temp_directory_path() / ("fuzzyrl_trainer_choices_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const std::pair<const char*, const char*> cases[] = {{"--method gp", "fpsrl or fgprl"},
+                                                       {"--optimizer de", "pso"},
+                                                       {"--topology mesh", "ring, star"},
+                                                       {"--exploration gaussian", "uniform or lattice"},
+                                                       {"--ib-starts start", "window, reset, mixed, live"}};
+  for (const auto& [args, accepted] : cases) {
+    const auto r = fuzzyrl::test_support::run_command("FUZZYRL_RUNS='" + root.string() + "' " + FUZZYRL_CLI +
+                                                      " trainer run --plant cartpole --offline --data cp.csv " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    const std::string option = std::string(args).substr(0, std::string(args).find(' '));
+    EXPECT_NE(r.err.find(option), std::string::npos) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(accepted), std::string::npos) << args << ": " << r.err;
+  }
+  EXPECT_FALSE(fs::exists(root)) << "a refused command made no run folder";
+}
+
 }  // namespace

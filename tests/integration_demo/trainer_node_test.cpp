@@ -60,22 +60,22 @@ class TrainerNodeOffline : public ::testing::Test {
   TrainerNodeConfig tiny(const std::string& plant, const std::string& data) {
     TrainerNodeConfig c;
     c.plant = plant;
-    c.method = "fgprl";
-    c.data_path = data;
+    c.search.method = SearchMethod::kFgprl;
+    c.data.path = data;
     c.run_dir = (dir_ / "run").string();
-    c.publish = false;
-    c.margin = 0.0;
+    c.dds.publish = false;
+    c.deploy.margin = 0.0;
     c.seed = 3;
-    c.model_epochs = 3;
-    c.model_patience = 2;
-    c.population = 8;
-    c.generations = 2;
-    c.rounds = 2;
-    c.tune_particles = 3;
-    c.tune_iterations = 1;
-    c.max_rules = 2;
-    c.n_states = 4;
-    c.horizon = 20;
+    c.model.epochs = 3;
+    c.model.patience = 2;
+    c.search.fgprl.population = 8;
+    c.search.fgprl.generations = 2;
+    c.search.rounds = 2;
+    c.search.fgprl.tune_particles = 3;
+    c.search.fgprl.tune_iterations = 1;
+    c.search.fgprl.max_rules = 2;
+    c.fitness.n_states = 4;
+    c.fitness.horizon = 20;
     c.threads = 2;
     return c;
   }
@@ -139,22 +139,22 @@ TEST_F(TrainerNodeOffline, FgprlOnCartpolePublishesTheBestFrontMember) {
 
 TEST_F(TrainerNodeOffline, FgprlOnIbFromADataFile) {
   auto c = tiny("ib", make_data("ib", 4, 50));
-  c.horizon = 10;
+  c.fitness.horizon = 10;
   const nlohmann::json summary = run_trainer(c, {});
   check_run(c, summary);
 }
 
 TEST_F(TrainerNodeOffline, FpsrlOnIbWithAFeaturesFile) {
   auto c = tiny("ib", make_data("ib", 4, 50));
-  c.method = "fpsrl";
-  c.features_path = (dir_ / "features.json").string();
-  std::ofstream(c.features_path) << R"({"format": "fuzzyrl.features", "format_version": 1, "plant": "ib",
+  c.search.method = SearchMethod::kFpsrl;
+  c.search.fpsrl.features_path = (dir_ / "features.json").string();
+  std::ofstream(c.search.fpsrl.features_path) << R"({"format": "fuzzyrl.features", "format_version": 1, "plant": "ib",
     "features": {"delta_v": ["h@0", "c@8"], "delta_g": ["c@11", "g@1"], "delta_h": ["g@13", "h@7"]}})";
-  c.top = 1;
-  c.rules = 2;
-  c.particles = 4;
-  c.iterations = 2;
-  c.horizon = 10;
+  c.search.fpsrl.top = 1;
+  c.search.fpsrl.rules = 2;
+  c.search.fpsrl.particles = 4;
+  c.search.fpsrl.iterations = 2;
+  c.fitness.horizon = 10;
   const nlohmann::json summary = run_trainer(c, {});
   ASSERT_GE(summary["published"].size(), 1u) << summary.dump(2);
   for (const auto& p : summary["published"]) {
@@ -162,7 +162,7 @@ TEST_F(TrainerNodeOffline, FpsrlOnIbWithAFeaturesFile) {
     EXPECT_EQ(p["complexity"].get<int>(), 99);  // the paper's IB layout: 2 rules, 1 feature per action
   }
   // A features file of another size for --top is refused before any training.
-  c.top = 3;
+  c.search.fpsrl.top = 3;
   c.run_dir = (dir_ / "run2").string();
   EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
   EXPECT_FALSE(fs::exists(dir_ / "run2" / "model.json"));
@@ -171,15 +171,15 @@ TEST_F(TrainerNodeOffline, FpsrlOnIbWithAFeaturesFile) {
 TEST_F(TrainerNodeOffline, FgprlOnIbFromResetStarts) {
   // 8 trajectories: 4 reset starts for training and 4 disjoint ones for testing.
   auto c = tiny("ib", make_data("ib", 8, 40));
-  c.horizon = 10;
-  c.ib_starts = "reset";
+  c.fitness.horizon = 10;
+  c.fitness.ib_starts = IbStarts::kReset;
   const nlohmann::json summary = run_trainer(c, {});
   check_run(c, summary);
   const auto version = summary["published"].back()["version"].get<std::uint64_t>();
   const auto prov = read_json(fs::path(c.run_dir) / "policies" / ("v" + std::to_string(version) + ".provenance.json"));
   EXPECT_EQ(prov["fitness"]["ib_starts"], "reset");
   // Too few trajectories for the asked start states: refused with the count.
-  c.n_states = 5;
+  c.fitness.n_states = 5;
   c.run_dir = (dir_ / "run2").string();
   try {
     run_trainer(c, {});
@@ -194,11 +194,11 @@ TEST_F(TrainerNodeOffline, FgprlOnIbFromResetStarts) {
 // trajectories are fine (they are the plant's own resets).
 TEST_F(TrainerNodeOffline, FgprlOnIbFromLiveStartsUndiscounted) {
   auto c = tiny("ib", make_data("ib", 2, 40));
-  c.horizon = 10;
-  c.n_states = 6;
-  c.ib_starts = "live";
-  c.ib_setpoint = 60;
-  c.gamma = 1;
+  c.fitness.horizon = 10;
+  c.fitness.n_states = 6;
+  c.fitness.ib_starts = IbStarts::kLive;
+  c.fitness.ib_setpoint = 60;
+  c.fitness.gamma = 1;
   const nlohmann::json summary = run_trainer(c, {});
   check_run(c, summary);
   const auto version = summary["published"].back()["version"].get<std::uint64_t>();
@@ -207,7 +207,7 @@ TEST_F(TrainerNodeOffline, FgprlOnIbFromLiveStartsUndiscounted) {
   EXPECT_EQ(prov["fitness"]["ib_setpoint"].get<double>(), 60.0);
   EXPECT_EQ(prov["fitness"]["gamma"].get<double>(), 1.0);
   EXPECT_EQ(prov["model_states"]["ib_setpoint"].get<double>(), 60.0);
-  c.ib_setpoint = 120;
+  c.fitness.ib_setpoint = 120;
   c.run_dir = (dir_ / "run2").string();
   EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
 }
@@ -216,14 +216,14 @@ TEST_F(TrainerNodeOffline, FgprlOnIbFromLiveStartsUndiscounted) {
 // nothing the search finds: the same published versions with the same fitness.
 TEST_F(TrainerNodeOffline, FpsrlPrunesWithoutChangingWhatItFinds) {
   auto c = tiny("cartpole", make_data("cartpole", 6, 30));
-  c.method = "fpsrl";
-  c.rules = 2;
-  c.particles = 6;
-  c.iterations = 4;
-  c.rounds = 3;
-  c.horizon = 60;
+  c.search.method = SearchMethod::kFpsrl;
+  c.search.fpsrl.rules = 2;
+  c.search.fpsrl.particles = 6;
+  c.search.fpsrl.iterations = 4;
+  c.search.rounds = 3;
+  c.fitness.horizon = 60;
   const nlohmann::json pruned = run_trainer(c, {});
-  c.prune = false;
+  c.search.fpsrl.prune = false;
   c.run_dir = (dir_ / "run2").string();
   const nlohmann::json full = run_trainer(c, {});
   EXPECT_GT(pruned["pruned_evaluations"].get<std::uint64_t>(), 0u) << pruned.dump(2);
@@ -241,15 +241,15 @@ TEST_F(TrainerNodeOffline, FpsrlPrunesWithoutChangingWhatItFinds) {
 // turn out to be needed are scored again).
 TEST_F(TrainerNodeOffline, FpsrlWithCmaesContinuesOneSearchAndItsFloorsChangeNothing) {
   auto c = tiny("cartpole", make_data("cartpole", 6, 30));
-  c.method = "fpsrl";
-  c.optimizer = "cmaes";
-  c.rules = 2;
-  c.particles = 6;
-  c.iterations = 5;
-  c.rounds = 3;
-  c.horizon = 60;
+  c.search.method = SearchMethod::kFpsrl;
+  c.search.optimizer = Optimizer::kCmaes;
+  c.search.fpsrl.rules = 2;
+  c.search.fpsrl.particles = 6;
+  c.search.fpsrl.iterations = 5;
+  c.search.rounds = 3;
+  c.fitness.horizon = 60;
   const nlohmann::json pruned = run_trainer(c, {});
-  c.prune = false;
+  c.search.fpsrl.prune = false;
   c.run_dir = (dir_ / "run2").string();
   const nlohmann::json full = run_trainer(c, {});
   EXPECT_EQ(pruned["optimizer"], "cmaes");
@@ -260,17 +260,15 @@ TEST_F(TrainerNodeOffline, FpsrlWithCmaesContinuesOneSearchAndItsFloorsChangeNot
     EXPECT_EQ(pruned["published"][k]["model_fitness"], full["published"][k]["model_fitness"]) << k;
   }
   EXPECT_EQ(pruned["best_model_fitness"], full["best_model_fitness"]);
-  c.optimizer = "nelder-mead";
-  EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
 }
 
 // FGPRL's final tuning with CMA-ES: a front as with the swarm, and no member worse than
 // before its tuning.
 TEST_F(TrainerNodeOffline, FgprlTunesItsFrontWithCmaes) {
   auto c = tiny("cartpole", make_data("cartpole", 6, 30));
-  c.optimizer = "cmaes";
-  c.tune_particles = 6;
-  c.tune_iterations = 4;
+  c.search.optimizer = Optimizer::kCmaes;
+  c.search.fgprl.tune_particles = 6;
+  c.search.fgprl.tune_iterations = 4;
   const nlohmann::json summary = run_trainer(c, {});
   check_run(c, summary);
   EXPECT_EQ(summary["optimizer"], "cmaes");
@@ -278,12 +276,12 @@ TEST_F(TrainerNodeOffline, FgprlTunesItsFrontWithCmaes) {
 
 TEST_F(TrainerNodeOffline, FpsrlLineagesTakeTheRoundsInTurn) {
   auto c = tiny("cartpole", make_data("cartpole", 6, 30));
-  c.method = "fpsrl";
-  c.rules = 2;
-  c.particles = 4;
-  c.iterations = 2;
-  c.rounds = 5;
-  c.lineages = 2;
+  c.search.method = SearchMethod::kFpsrl;
+  c.search.fpsrl.rules = 2;
+  c.search.fpsrl.particles = 4;
+  c.search.fpsrl.iterations = 2;
+  c.search.rounds = 5;
+  c.search.fpsrl.lineages = 2;
   const nlohmann::json summary = run_trainer(c, {});
   std::ifstream events(fs::path(c.run_dir) / "events.jsonl");
   std::vector<int> lineage;
@@ -314,12 +312,12 @@ TEST_F(TrainerNodeOffline, FpsrlLineagesTakeTheRoundsInTurn) {
 // next round start a fresh swarm from that best, so the best never gets worse.
 TEST_F(TrainerNodeOffline, FpsrlRestartsAStalledSwarmFromItsBest) {
   auto c = tiny("cartpole", make_data("cartpole", 6, 30));
-  c.method = "fpsrl";
-  c.rules = 2;
-  c.particles = 4;
-  c.iterations = 2;
-  c.rounds = 8;
-  c.restart_stalled = true;
+  c.search.method = SearchMethod::kFpsrl;
+  c.search.fpsrl.rules = 2;
+  c.search.fpsrl.particles = 4;
+  c.search.fpsrl.iterations = 2;
+  c.search.rounds = 8;
+  c.search.fpsrl.restart_stalled = true;
   const nlohmann::json summary = run_trainer(c, {});
   std::ifstream events(fs::path(c.run_dir) / "events.jsonl");
   std::vector<double> round_best;
@@ -350,13 +348,13 @@ TEST_F(TrainerNodeOffline, FpsrlRestartsAStalledSwarmFromItsBest) {
 // continues the one whose best model fitness leads at that moment.
 TEST_F(TrainerNodeOffline, FpsrlContinuesTheBestLineageAfterTheTurns) {
   auto c = tiny("cartpole", make_data("cartpole", 6, 30));
-  c.method = "fpsrl";
-  c.rules = 2;
-  c.particles = 4;
-  c.iterations = 2;
-  c.rounds = 7;
-  c.lineages = 3;
-  c.best_lineage_after = 3;
+  c.search.method = SearchMethod::kFpsrl;
+  c.search.fpsrl.rules = 2;
+  c.search.fpsrl.particles = 4;
+  c.search.fpsrl.iterations = 2;
+  c.search.rounds = 7;
+  c.search.fpsrl.lineages = 3;
+  c.search.fpsrl.best_lineage_after = 3;
   run_trainer(c, {});
   std::ifstream events(fs::path(c.run_dir) / "events.jsonl");
   std::vector<std::size_t> lineage_of;
@@ -377,16 +375,16 @@ TEST_F(TrainerNodeOffline, FpsrlContinuesTheBestLineageAfterTheTurns) {
   }
   ASSERT_EQ(lineage_of.size(), 7u);
   // It needs lineages to choose from.
-  c.lineages = 1;
+  c.search.fpsrl.lineages = 1;
   EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
 }
 
 TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
   auto c = tiny("cartpole", "unused.csv");
-  c.method = "nope";
-  EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
+  EXPECT_THROW(parse_search_method("nope"), std::invalid_argument);
+  EXPECT_EQ(parse_search_method(search_method_name(SearchMethod::kFgprl)), SearchMethod::kFgprl);
   c = tiny("ib", "unused.csv");
-  c.method = "fpsrl";  // the IB's FPSRL layout needs feature lists
+  c.search.method = SearchMethod::kFpsrl;  // the IB's FPSRL layout needs feature lists
   try {
     run_trainer(c, {});
     ADD_FAILURE() << "ib + fpsrl without features was accepted";
@@ -394,8 +392,8 @@ TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
     EXPECT_NE(std::string(e.what()).find("features"), std::string::npos) << e.what();
   }
   c = tiny("ib", "");
-  c.record_seconds = 5;
-  c.publish = true;
+  c.data.record_seconds = 5;
+  c.dds.publish = true;
   try {
     run_trainer(c, {});
     ADD_FAILURE() << "ib + record was accepted";
@@ -403,13 +401,10 @@ TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
     EXPECT_NE(std::string(e.what()).find("record"), std::string::npos) << e.what();
   }
   c = tiny("cartpole", "unused.csv");
-  c.population = 1;
+  c.search.fgprl.population = 1;
   EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
   c = tiny("cartpole", "unused.csv");
-  c.lineages = 0;
-  EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
-  c = tiny("ib", "unused.csv");
-  c.ib_starts = "start";
+  c.search.fpsrl.lineages = 0;
   EXPECT_THROW(run_trainer(c, {}), std::invalid_argument);
   // Searching until the pole holds needs live episodes (record), a goal (the cart-pole)
   // and a bound on the extra rounds (search_seconds).
@@ -422,36 +417,36 @@ TEST_F(TrainerNodeOffline, RefusesWhatItCannotDo) {
     }
   };
   c = tiny("cartpole", "unused.csv");
-  c.until_live_success = 3;
-  c.search_seconds = 10;
+  c.live.until_success = 3;
+  c.search.seconds = 10;
   expect_refused(c, "record");
   c = tiny("cartpole", "");
-  c.record_seconds = 5;
-  c.publish = true;
-  c.until_live_success = 3;
+  c.data.record_seconds = 5;
+  c.dds.publish = true;
+  c.live.until_success = 3;
   expect_refused(c, "search_seconds");
   c = tiny("ib", "unused.csv");
-  c.until_live_success = 3;
-  c.search_seconds = 10;
+  c.live.until_success = 3;
+  c.search.seconds = 10;
   expect_refused(c, "has no goal to hold");
   c = tiny("cartpole", "unused.csv");
-  c.until_live_success = -1;
+  c.live.until_success = -1;
   expect_refused(c, "until_live_success");
   // A fresh swarm for the extra rounds needs extra rounds (and FPSRL).
   c = tiny("cartpole", "unused.csv");
-  c.method = "fpsrl";
-  c.fresh_extra_swarm = true;
+  c.search.method = SearchMethod::kFpsrl;
+  c.search.fpsrl.fresh_extra_swarm = true;
   expect_refused(c, "fresh_extra_swarm");
   // The fitness terms beyond the paper: for a plant with a goal (shaping: with a pole
   // tip), never negative.
   c = tiny("cartpole", "unused.csv");
-  c.goal_shaping = -1;
+  c.fitness.goal_shaping = -1;
   expect_refused(c, "goal_shaping");
   c = tiny("ib", "unused.csv");
-  c.goal_shaping = 1;
+  c.fitness.goal_shaping = 1;
   expect_refused(c, "has no pole tip");
   c = tiny("ib", "unused.csv");
-  c.failure_penalty = 10;
+  c.fitness.failure_penalty = 10;
   expect_refused(c, "has no goal to end in");
 }
 

@@ -278,10 +278,10 @@ TEST(Fitness, TrainAndTestStatesDiffer) {
 TEST(Fitness, IbResetStartsAreTrajectoryBeginnings) {
   const plants::Dataset d = make_ib_data(4, 40, "ib_starts.csv");  // 8 trajectories
   const int step = d.column("step");
-  EXPECT_EQ(ib_start_rows(d, 10, 3, false), ib_start_rows(d, 10, 3, false, "window"));
+  EXPECT_EQ(ib_start_rows(d, 10, 3, false), ib_start_rows(d, 10, 3, false, IbStarts::kWindow));
 
-  const auto tr = ib_start_rows(d, 4, 3, false, "reset");
-  const auto te = ib_start_rows(d, 4, 3, true, "reset");
+  const auto tr = ib_start_rows(d, 4, 3, false, IbStarts::kReset);
+  const auto te = ib_start_rows(d, 4, 3, true, IbStarts::kReset);
   ASSERT_EQ(tr.size(), 4U);
   std::set<std::size_t> train(tr.begin(), tr.end());
   EXPECT_EQ(train.size(), 4U);
@@ -291,13 +291,25 @@ TEST(Fitness, IbResetStartsAreTrajectoryBeginnings) {
     EXPECT_EQ(train.count(r), 0U) << "row " << r << " is in both sets";
   }
   // Mixed: the reset half first (3 of 5), then rows with a full window.
-  const auto mixed = ib_start_rows(d, 5, 3, false, "mixed");
+  const auto mixed = ib_start_rows(d, 5, 3, false, IbStarts::kMixed);
   ASSERT_EQ(mixed.size(), 5U);
   for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(d.at(mixed[i], step), 0.0);
   for (std::size_t i = 3; i < 5; ++i) EXPECT_GE(d.at(mixed[i], step), 29.0);
 
-  EXPECT_THROW(ib_start_rows(d, 5, 3, false, "reset"), std::runtime_error);  // 8 trajectories < 2 x 5
-  EXPECT_THROW(ib_start_rows(d, 2, 3, false, "resets"), std::invalid_argument);
+  EXPECT_THROW(ib_start_rows(d, 5, 3, false, IbStarts::kReset), std::runtime_error);  // 8 trajectories < 2 x 5
+  EXPECT_THROW(ib_start_rows(d, 2, 3, false, IbStarts::kLive), std::invalid_argument);  // the plant's resets, no rows
+  // The names read back as the kinds; anything else is refused naming what is accepted.
+  for (IbStarts k : {IbStarts::kWindow, IbStarts::kReset, IbStarts::kMixed, IbStarts::kLive}) {
+    EXPECT_EQ(parse_ib_starts(ib_starts_name(k)), k);
+  }
+  try {
+    parse_ib_starts("resets");
+    ADD_FAILURE() << "resets was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("window, reset, mixed, live"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(parse_state_set(state_set_name(StateSet::kTest)), StateSet::kTest);
+  EXPECT_THROW(parse_state_set("tests"), std::invalid_argument);
 }
 
 // "live" IB starts: the benchmark's own reset at the live setpoint, no data set. Every
@@ -331,10 +343,10 @@ TEST(Fitness, IbLiveStartsAreThePlantsResetsAtTheSetpoint) {
   EXPECT_EQ(ib_live_starts(30, 1, 3, false).windows[3], 30.0);  // p: the setpoint asked for
   EXPECT_EQ(ib_live_starts(50, 4, 3, false).windows, tr.windows);  // seeded
 
-  // Both engines take them without a data set; a bad kind or setpoint is refused.
+  // Both engines take them without a data set; a bad setpoint is refused.
   FitnessSetup setup;
   setup.plant = "ib";
-  setup.ib_starts = "live";
+  setup.ib_starts = IbStarts::kLive;
   setup.n_states = 3;
   setup.horizon = 1;
   setup.gamma = 1;
@@ -343,7 +355,7 @@ TEST(Fitness, IbLiveStartsAreThePlantsResetsAtTheSetpoint) {
   auto model_engine = make_model_fitness_engine(setup, random_model("ib"));
   for (const FitnessResult& r : run(*model_engine, pols)) EXPECT_TRUE(std::isfinite(r.fitness));
   setup.real = true;
-  setup.states = "test";
+  setup.states = StateSet::kTest;
   auto real_engine = make_fitness_engine(setup);
   for (const FitnessResult& r : run(*real_engine, pols)) EXPECT_TRUE(std::isfinite(r.fitness));
   // The full state is a restart point: set and read back, it is unchanged.
@@ -356,9 +368,6 @@ TEST(Fitness, IbLiveStartsAreThePlantsResetsAtTheSetpoint) {
     plant->get_full_state(*state, back);
     EXPECT_EQ(back, std::vector<double>(full.begin(), full.end())) << "start " << i;
   }
-  setup.ib_starts = "lives";
-  EXPECT_THROW(make_fitness_engine(setup), std::invalid_argument);
-  setup.ib_starts = "live";
   setup.ib_setpoint = 120;
   EXPECT_THROW(make_fitness_engine(setup), std::invalid_argument);
 }

@@ -210,7 +210,7 @@ json controller_run(const Options& o, bool rt, const std::string& transport, boo
   c.cpu = rt ? kRtCpu : -1;
   c.io_cpu = rt ? kRtCpu : -1;
   c.transport = transport;
-  c.trigger = trigger;
+  c.trigger = ctl::parse_trigger(trigger, "--trigger");
   c.action_reliable = false;  // real-time QoS: best effort both ways, as the ping-pong
   c.dds_security = secure;
   ctl::NodeHooks hooks;

@@ -42,7 +42,7 @@ namespace fs = std::filesystem;
 struct Options {
   trainer::FitnessSetup setup = [] {
     trainer::FitnessSetup s;
-    s.states = "test";
+    s.states = trainer::StateSet::kTest;
     return s;
   }();
   std::string policy_a;
@@ -150,12 +150,12 @@ policy::Policy load_policy(const std::string& path) {
 // Where each IB start state comes from in the data set (row, its trajectory and step,
 // the setpoint p), in the engine's order (ib_start_rows, as make_fitness_engine uses).
 std::vector<std::vector<double>> ib_starts_of(const trainer::FitnessSetup& setup) {
-  if (setup.ib_starts == "live") {  // the benchmark's own resets: no row, step 0
+  if (setup.ib_starts == trainer::IbStarts::kLive) {  // the benchmark's own resets: no row, step 0
     return std::vector<std::vector<double>>(static_cast<std::size_t>(setup.n_states), {-1.0, -1.0, 0.0, setup.ib_setpoint});
   }
   const plants::Dataset& data = *setup.data;
   const std::vector<std::size_t> rows =
-      trainer::ib_start_rows(data, setup.n_states, setup.seed, setup.states == "test", setup.ib_starts);
+      trainer::ib_start_rows(data, setup.n_states, setup.seed, setup.states == trainer::StateSet::kTest, setup.ib_starts);
   const int traj = data.column("traj"), step = data.column("step"), p = data.column("p");
   std::vector<std::vector<double>> out;
   for (std::size_t r : rows) {
@@ -250,9 +250,6 @@ std::string plot(const fs::path& dir) {
 void run(Options o) {
   if (o.setup.real && !o.setup.model_path.empty()) throw UserError("give one of --model MODEL.json and --real, not both");
   if (o.setup.model_path.empty()) o.setup.real = true;  // the default: the real plant
-  if (o.setup.states != "train" && o.setup.states != "test") {
-    throw UserError("--states: '" + o.setup.states + "' is neither train nor test");
-  }
   // The plant: both policies name it; --plant, when given, must agree.
   const policy::Policy pol_a = load_policy(o.policy_a);
   const policy::Policy pol_b = load_policy(o.policy_b);
@@ -273,7 +270,7 @@ void run(Options o) {
   const bool cart = info.has_goal && info.evaluation_starts == plants::StartStates::kPlantReset;
   const std::vector<std::string> cols = start_columns(o.setup.plant, cart);
   const bool by_angle = !cols.empty() && cols.front() == "theta";
-  if (!cart && o.setup.data_path.empty() && o.setup.ib_starts != "live") {
+  if (!cart && o.setup.data_path.empty() && o.setup.ib_starts != trainer::IbStarts::kLive) {
     throw UserError("--data: the IB draws its start states from a data set (or give --ib-starts live)");
   }
   policy::CompiledPolicy compiled_a, compiled_b;
@@ -300,13 +297,13 @@ void run(Options o) {
   trainer::ResolvedSetup res;
   std::vector<std::vector<double>> starts;
   try {
-    if (!cart && (o.setup.ib_starts != "live" || !o.setup.data_path.empty())) {
+    if (!cart && (o.setup.ib_starts != trainer::IbStarts::kLive || !o.setup.data_path.empty())) {
       o.setup.data = std::make_shared<const plants::Dataset>(plants::read_dataset(o.setup.data_path));
     }
     res = trainer::resolve(o.setup);
     engine = trainer::make_fitness_engine(o.setup);
     if (cart) {
-      const std::vector<double> flat = trainer::reset_start_states(o.setup.plant, res.n_states, o.setup.seed, o.setup.states == "test");
+      const std::vector<double> flat = trainer::reset_start_states(o.setup.plant, res.n_states, o.setup.seed, o.setup.states == trainer::StateSet::kTest);
       const auto size = static_cast<std::ptrdiff_t>(cols.size());
       for (int s = 0; s < res.n_states; ++s) starts.emplace_back(flat.begin() + s * size, flat.begin() + (s + 1) * size);
     } else {
@@ -423,7 +420,8 @@ const Registrar kRegistrar{"compare", [](CLI::App& app) {
   auto o = std::make_shared<Options>();
   cmd->add_option("policy_a", o->policy_a, "Policy A (JSON policy file)")->required();
   cmd->add_option("policy_b", o->policy_b, "Policy B (JSON policy file, same plant)")->required();
-  cmd->add_option("--states", o->setup.states, "Start-state set: test (default, as evaluate) or train");
+  add_enum_option(cmd, "--states", o->setup.states, trainer::parse_state_set, trainer::state_set_name,
+                  "Start-state set: test (default, as evaluate) or train");
   cmd->add_flag("--real", o->setup.real, "Rollouts through the real plant library (the default)");
   cmd->add_option("--model", o->setup.model_path, "World model file: rollouts through the model instead");
   cmd->add_option("--plant", o->setup.plant, "cartpole, ib or mountaincar (default: the plant the policies name; must agree)");

@@ -314,11 +314,11 @@ nlohmann::json real_test_figures(const DemoPlan& plan, const std::string& plant,
   try {
     trainer::FitnessSetup setup;
     setup.real = true;
-    setup.states = "test";
+    setup.states = trainer::StateSet::kTest;
     if (ib) {
       setup.plant = "ib";
       setup.data_path = (trainer_dir / "data.csv").string();
-      setup.ib_starts = "live";
+      setup.ib_starts = trainer::IbStarts::kLive;
       setup.ib_setpoint = kIbLiveSetpoint;
       setup.n_states = kIbRealTestStates;
       setup.horizon = plan.episode_steps;

@@ -21,7 +21,7 @@ namespace {
 struct Options {
   trainer::FitnessSetup setup = [] {
     trainer::FitnessSetup s;
-    s.states = "test";
+    s.states = trainer::StateSet::kTest;
     return s;
   }();
   std::string policy;
@@ -37,7 +37,7 @@ void write_per_state(std::ofstream& out, const Options& o, const trainer::Resolv
   const plants::PlantInfo& info = plants::plant_info(o.setup.plant);
   const bool own_starts = info.evaluation_starts == plants::StartStates::kPlantReset;
   const std::vector<double> starts =
-      own_starts ? trainer::reset_start_states(o.setup.plant, res.n_states, o.setup.seed, o.setup.states == "test")
+      own_starts ? trainer::reset_start_states(o.setup.plant, res.n_states, o.setup.seed, o.setup.states == trainer::StateSet::kTest)
                  : std::vector<double>{};
   const std::vector<std::string> names =
       own_starts ? plants::shared_plant(o.setup.plant).full_state_names() : std::vector<std::string>{};
@@ -61,8 +61,7 @@ void run(Options o) {
   if (spec == nullptr) throw UserError("--plant: '" + o.setup.plant + "' is not one of " + plants::known_plant_names());
   const bool from_data_rows = plants::plant_info(o.setup.plant).evaluation_starts == plants::StartStates::kDatasetRows;
   if (o.setup.real == !o.setup.model_path.empty()) throw UserError("give exactly one of --model MODEL.json and --real");
-  if (o.setup.states != "train" && o.setup.states != "test") throw UserError("--states: '" + o.setup.states + "' is neither train nor test");
-  if (from_data_rows && o.setup.data_path.empty() && o.setup.ib_starts != "live") {
+  if (from_data_rows && o.setup.data_path.empty() && o.setup.ib_starts != trainer::IbStarts::kLive) {
     throw UserError("--data: the IB draws its start states from a data set (or give --ib-starts live)");
   }
   policy::CompiledPolicy compiled;
@@ -96,10 +95,10 @@ void run(Options o) {
   if (!o.per_state.empty()) write_per_state(per_state, o, res, *engine);
   if (o.json) {
     nlohmann::json j{{"fitness", r.fitness},  {"penalty", -r.fitness}, {"success_rate", r.success_rate},
-                     {"states", res.n_states}, {"set", o.setup.states}, {"horizon", res.horizon},
+                     {"states", res.n_states}, {"set", trainer::state_set_name(o.setup.states)}, {"horizon", res.horizon},
                      {"gamma", res.gamma},     {"source", o.setup.real ? "real" : "model"},
                      {"state_set", trainer::state_set_json(scored)}};
-    if (from_data_rows) j["ib_starts"] = o.setup.ib_starts;
+    if (from_data_rows) j["ib_starts"] = trainer::ib_starts_name(o.setup.ib_starts);
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("%s on %s, %s, T = %d, gamma = %g: F = %.6g, penalty %.6g, success %.1f%%\n", o.policy.c_str(),
@@ -115,7 +114,7 @@ const Registrar kRegistrar{"evaluate", [](CLI::App& app) {
   cmd->add_option("--policy", o->policy, "Policy file (JSON)")->required();
   cmd->add_option("--model", o->setup.model_path, "World model file: rollouts through the model");
   cmd->add_flag("--real", o->setup.real, "Rollouts through the real plant library");
-  cmd->add_option("--states", o->setup.states,
+  add_enum_option(cmd, "--states", o->setup.states, trainer::parse_state_set, trainer::state_set_name,
                   "Start-state set: test (default: the states of fpsrl's and fgprl's real_fitness) or train (the "
                   "states their search scores on)");
   add_fitness_setup_options(cmd, o->setup);

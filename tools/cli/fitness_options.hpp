@@ -4,13 +4,14 @@
 // start states and threads. Each command adds its own --states, --real and --model.
 #include <CLI/CLI.hpp>
 
+#include "tools/cli/enum_option.hpp"
 #include "trainer/fitness/fitness.hpp"
 
 namespace fuzzyrl::cli {
 
 inline void add_fitness_setup_options(CLI::App* cmd, trainer::FitnessSetup& setup) {
   cmd->add_option("--data", setup.data_path, "Data set CSV (IB start states)");
-  cmd->add_option("--ib-starts", setup.ib_starts,
+  add_enum_option(cmd, "--ib-starts", setup.ib_starts, trainer::parse_ib_starts, trainer::ib_starts_name,
                   "IB start rows: window (default, the paper's), reset (each trajectory's first row), mixed (half each) "
                   "or live (the benchmark's own reset at --ib-setpoint, where a live episode starts; no data set needed)");
   cmd->add_option("--ib-setpoint", setup.ib_setpoint, "IB live starts: the setpoint p (default 50, the live plant's)")

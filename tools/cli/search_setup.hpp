@@ -38,7 +38,7 @@ inline trainer::FitnessSetup search_setup(const std::string& plant, const std::s
   setup.plant = plant;
   setup.model_path = model;
   setup.data_path = data;
-  setup.states = "train";
+  setup.states = trainer::StateSet::kTrain;
   setup.n_states = n_states;
   setup.threads = threads;
   return setup;
@@ -51,7 +51,7 @@ inline trainer::FitnessSetup real_test_setup(const std::string& plant, const std
   setup.plant = plant;
   setup.real = true;
   setup.data_path = data;
-  setup.states = "test";
+  setup.states = trainer::StateSet::kTest;
   setup.n_states = n_states;
   setup.threads = threads;
   return setup;

@@ -147,9 +147,9 @@ int run(int argc, char** argv) {
   const std::string reward_used = model->options_json().is_object() && model->options_json().contains("reward")
                                       ? model->options_json()["reward"].get<std::string>()
                                       : std::string();
-  setup.states = "train";
+  setup.states = StateSet::kTrain;
   auto model_train = make_model_fitness_engine(setup, model);  // the search sees the training states
-  setup.states = "test";
+  setup.states = StateSet::kTest;
   auto model_test = make_model_fitness_engine(setup, model);
   setup.real = true;
   auto real_test = make_fitness_engine(setup);

@@ -43,8 +43,8 @@ constexpr std::size_t kInFlight = 2;
 void put_setup(ByteWriter& w, const FitnessSetup& s) {
   w.put_string(s.plant);
   w.put_string(s.data_path);
-  w.put_string(s.states);
-  w.put_string(s.ib_starts);
+  w.put_string(state_set_name(s.states));
+  w.put_string(ib_starts_name(s.ib_starts));
   w.put(s.ib_setpoint);
   w.put(static_cast<std::int32_t>(s.horizon));
   w.put(s.gamma);
@@ -59,8 +59,8 @@ FitnessSetup get_setup(ByteReader& r) {
   FitnessSetup s;
   s.plant = r.get_string("plant");
   s.data_path = r.get_string("data_path");
-  s.states = r.get_string("states");
-  s.ib_starts = r.get_string("ib_starts");
+  s.states = parse_state_set(r.get_string("states"));
+  s.ib_starts = parse_ib_starts(r.get_string("ib_starts"));
   s.ib_setpoint = r.get<double>("ib_setpoint");
   s.horizon = r.get<std::int32_t>("horizon");
   s.gamma = r.get<double>("gamma");

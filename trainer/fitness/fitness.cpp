@@ -37,11 +37,7 @@ const policy::PlantSpec& spec_of(const std::string& plant) {
   return *spec;
 }
 
-bool is_test(const FitnessSetup& setup) {
-  if (setup.states == "train") return false;
-  if (setup.states == "test") return true;
-  throw std::invalid_argument("states: '" + setup.states + "' is neither 'train' nor 'test'");
-}
+bool is_test(const FitnessSetup& setup) { return setup.states == StateSet::kTest; }
 
 // Cart-pole goal shaping (FitnessSetup::goal_shaping): how far the pole's tip is from
 // upright over the track's centre, in [0, 1).
@@ -119,7 +115,7 @@ Starts make_starts(const FitnessSetup& setup, const ResolvedSetup& r, bool need_
     st.full_size = st.model.size() / static_cast<std::size_t>(r.n_states);
     return st;
   }
-  if (setup.ib_starts == "live") {
+  if (setup.ib_starts == IbStarts::kLive) {
     const IbLiveStarts live = ib_live_starts(setup.ib_setpoint, r.n_states, setup.seed, test);
     st.model = live.windows;
     st.full = live.full;
@@ -593,7 +589,6 @@ ResolvedSetup resolve(const FitnessSetup& setup) {
     throw std::invalid_argument("goal_shaping: plant '" + setup.plant + "' has no pole tip to raise");
   }
   r.goal_shaping = setup.goal_shaping;
-  if (info.evaluation_starts == plants::StartStates::kDatasetRows) check_ib_starts(setup.ib_starts);
   if (!(setup.ib_setpoint >= 0 && setup.ib_setpoint <= 100)) {
     throw std::invalid_argument("ib_setpoint must be in [0, 100], got " + std::to_string(setup.ib_setpoint));
   }
@@ -656,10 +651,30 @@ std::vector<std::size_t> pick_disjoint(std::vector<std::size_t> eligible, int n,
 
 }  // namespace
 
-void check_ib_starts(const std::string& starts) {
-  if (starts != "window" && starts != "reset" && starts != "mixed" && starts != "live") {
-    throw std::invalid_argument("ib_starts: '" + starts + "' is not one of window, reset, mixed, live");
+StateSet parse_state_set(const std::string& name) {
+  if (name == "train") return StateSet::kTrain;
+  if (name == "test") return StateSet::kTest;
+  throw std::invalid_argument("states: '" + name + "' is neither train nor test");
+}
+
+const char* state_set_name(StateSet set) { return set == StateSet::kTest ? "test" : "train"; }
+
+IbStarts parse_ib_starts(const std::string& name) {
+  if (name == "window") return IbStarts::kWindow;
+  if (name == "reset") return IbStarts::kReset;
+  if (name == "mixed") return IbStarts::kMixed;
+  if (name == "live") return IbStarts::kLive;
+  throw std::invalid_argument("ib_starts: '" + name + "' is not one of window, reset, mixed, live");
+}
+
+const char* ib_starts_name(IbStarts starts) {
+  switch (starts) {
+    case IbStarts::kWindow: return "window";
+    case IbStarts::kReset: return "reset";
+    case IbStarts::kMixed: return "mixed";
+    case IbStarts::kLive: return "live";
   }
+  return "window";
 }
 
 IbLiveStarts ib_live_starts(double setpoint, int n, std::uint64_t seed, bool test) {
@@ -688,16 +703,15 @@ IbLiveStarts ib_live_starts(double setpoint, int n, std::uint64_t seed, bool tes
 }
 
 std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::uint64_t seed, bool test,
-                                       const std::string& starts) {
-  check_ib_starts(starts);
-  if (starts == "live") throw std::invalid_argument("ib_starts 'live' are the plant's reset states, not data-set rows");
+                                       IbStarts starts) {
+  if (starts == IbStarts::kLive) throw std::invalid_argument("ib_starts 'live' are the plant's reset states, not data-set rows");
   std::vector<std::size_t> windowed, resets;
   for (const TrajectoryRange& t : trajectories(data)) {
     if (t.end > t.begin) resets.push_back(t.begin);
     for (std::size_t r = t.begin + kIbHistory - 1; r < t.end; ++r) windowed.push_back(r);
   }
-  if (starts == "window") return pick_disjoint(std::move(windowed), n, seed, test, "rows with a full 30-step history");
-  if (starts == "reset") return pick_disjoint(std::move(resets), n, seed, test, "trajectories (reset start states)");
+  if (starts == IbStarts::kWindow) return pick_disjoint(std::move(windowed), n, seed, test, "rows with a full 30-step history");
+  if (starts == IbStarts::kReset) return pick_disjoint(std::move(resets), n, seed, test, "trajectories (reset start states)");
   const int n_reset = (n + 1) / 2;
   std::vector<std::size_t> rows = pick_disjoint(std::move(resets), n_reset, seed, test, "trajectories (reset start states)");
   const std::vector<std::size_t> rest =

@@ -51,6 +51,19 @@ struct FitnessResult {
   bool pruned = false;
 };
 
+// Which start states a figure is computed on: the search's ("train") or the
+// disjoint set of the checks on the real plant ("test"), both drawn from one seed.
+enum class StateSet { kTrain, kTest };
+// "train" / "test"; throws std::invalid_argument naming anything else.
+StateSet parse_state_set(const std::string& name);
+const char* state_set_name(StateSet set);
+
+// The IB's start states (FitnessSetup::ib_starts).
+enum class IbStarts { kWindow, kReset, kMixed, kLive };
+// "window" / "reset" / "mixed" / "live"; throws std::invalid_argument naming anything else.
+IbStarts parse_ib_starts(const std::string& name);
+const char* ib_starts_name(IbStarts starts);
+
 struct FitnessSetup {
   std::string plant;            // a plant of the registry (plants/registry.hpp)
   std::string model_path;       // world model file; empty => real plant
@@ -59,7 +72,7 @@ struct FitnessSetup {
   // The data set already in memory (optional): used in place of reading data_path,
   // which then only names it in messages (the MPI ranks receive the file's rows).
   std::shared_ptr<const plants::Dataset> data;
-  std::string states = "train"; // or "test"
+  StateSet states = StateSet::kTrain;
   // IB start rows: "window" (the paper's: rows with a full 30-step history), "reset"
   // (the first row of each trajectory: the benchmark's reset state, its window padded
   // with it exactly as the controller pads a new episode), "mixed" (half each,
@@ -67,7 +80,7 @@ struct FitnessSetup {
   // at setpoint ib_setpoint, n seeded draws, where a live episode starts). The data's
   // trajectories cover the paper's ten setpoints; a live plant runs one, and
   // "window" never shows the search a reset state at all.
-  std::string ib_starts = "window";
+  IbStarts ib_starts = IbStarts::kWindow;
   double ib_setpoint = 50;      // IB "live" starts: the live plant's setpoint p
   int horizon = 0;              // 0 => paper default
   double gamma = 0;             // 0 => paper default
@@ -151,13 +164,10 @@ std::vector<double> reset_start_states(const std::string& plant, int n, std::uin
 
 // IB: the chosen data-set rows (n for "train" or "test", see above); `starts` is
 // FitnessSetup::ib_starts. Throws std::runtime_error when the data set has too few
-// rows of the kind for disjoint train and test sets, std::invalid_argument for an
-// unknown kind.
+// rows of the kind for disjoint train and test sets, std::invalid_argument for "live"
+// (the plant's own resets, no rows).
 std::vector<std::size_t> ib_start_rows(const plants::Dataset& data, int n, std::uint64_t seed, bool test,
-                                       const std::string& starts = "window");
-
-// Throws std::invalid_argument unless `starts` is window, reset, mixed or live.
-void check_ib_starts(const std::string& starts);
+                                       IbStarts starts = IbStarts::kWindow);
 
 // IB "live" start states: n resets of the benchmark at `setpoint` (Plant::reset with
 // seeds[i], train and test from two streams of `seed`), each as the model's window

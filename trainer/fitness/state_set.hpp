@@ -18,11 +18,11 @@
 namespace fuzzyrl::trainer {
 
 inline nlohmann::json state_set_json(const FitnessSetup& setup) {
-  nlohmann::json j{{"set", setup.states}, {"count", setup.n_states}, {"seed", setup.seed}};
+  nlohmann::json j{{"set", state_set_name(setup.states)}, {"count", setup.n_states}, {"seed", setup.seed}};
   const plants::PlantInfo* info = plants::find_plant_info(setup.plant);
   const bool from_data_rows = info != nullptr && info->evaluation_starts == plants::StartStates::kDatasetRows;
-  if (from_data_rows) j["ib_starts"] = setup.ib_starts;
-  if (from_data_rows && setup.ib_starts == "live") j["ib_setpoint"] = setup.ib_setpoint;
+  if (from_data_rows) j["ib_starts"] = ib_starts_name(setup.ib_starts);
+  if (from_data_rows && setup.ib_starts == IbStarts::kLive) j["ib_setpoint"] = setup.ib_setpoint;
   return j;
 }
 

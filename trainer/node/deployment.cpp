@@ -22,13 +22,13 @@ Deployment::Deployment(const TrainerNodeConfig& config, const policy::PlantSpec&
     : cfg_(config), spec_(spec), run_(run), stopped_(std::move(stopped)) {}
 
 void Deployment::discover() {
-  if (!cfg_.publish) return;
+  if (!cfg_.dds.publish) return;
   run_.event("phase", {{"phase", "discovery"}});
-  link_ = std::make_unique<LiveLink>(cfg_.domain, cfg_.plant, stopped_);
-  if (!link_->wait_controller(cfg_.discovery_timeout_s)) {
+  link_ = std::make_unique<LiveLink>(cfg_.dds.domain, cfg_.plant, stopped_);
+  if (!link_->wait_controller(cfg_.dds.discovery_timeout_s)) {
     if (stopped_()) throw std::runtime_error("stopped");
-    throw std::runtime_error("no controller appeared on domain " + std::to_string(cfg_.domain) + " within " +
-                             num(cfg_.discovery_timeout_s) + " s (topic '" + dds::kPolicyTopic +
+    throw std::runtime_error("no controller appeared on domain " + std::to_string(cfg_.dds.domain) + " within " +
+                             num(cfg_.dds.discovery_timeout_s) + " s (topic '" + dds::kPolicyTopic +
                              "' has no reader or '" + dds::kControllerStatusTopic + "' no writer)");
   }
   link_->wait_first_status(5.0);
@@ -75,11 +75,11 @@ std::string Deployment::publish(policy::Policy p, nlohmann::json prov) {
     // policy is the first to act and has nothing to be compared with).
     const auto status = link_->status();
     const bool via_shadow =
-        cfg_.shadow_first && prov.value("method", "") != "exploration" && status && status->active_version() != 0;
+        cfg_.deploy.shadow_first && prov.value("method", "") != "exploration" && status && status->active_version() != 0;
     bool promote = true;
     if (via_shadow) {
-      run_.event("shadow", {{"version", p.version}, {"min_cycles", cfg_.shadow.min_cycles}});
-      const dds::ShadowGate gate = link_->run_shadow(p, cfg_.shadow);
+      run_.event("shadow", {{"version", p.version}, {"min_cycles", cfg_.deploy.shadow.min_cycles}});
+      const dds::ShadowGate gate = link_->run_shadow(p, cfg_.deploy.shadow);
       prov["shadow"] = shadow_report(gate);
       run_.event("shadow_verdict", {{"version", p.version}, {"shadow", prov["shadow"]}});
       run_.say("trainer: version " + std::to_string(p.version) + " in shadow: " + gate.reason());
@@ -91,7 +91,7 @@ std::string Deployment::publish(policy::Policy p, nlohmann::json prov) {
       run_.event("published", {{"version", p.version},
                                {"model_fitness", prov.value("model_fitness", 0.0)},
                                {"method", prov.value("method", "")}});
-      outcome = link_->confirm(p.version, cfg_.confirm_timeout_s);
+      outcome = link_->confirm(p.version, cfg_.dds.confirm_timeout_s);
     }
   }
   prov["outcome"] = outcome;
@@ -141,7 +141,7 @@ std::optional<LiveTracker::Stats> Deployment::active_live() {
 }
 
 bool Deployment::await_live_episodes() {
-  if (!link_ || cfg_.live_episodes <= 0 || !active_ || stopped_()) return false;
+  if (!link_ || cfg_.live.episodes <= 0 || !active_ || stopped_()) return false;
   const std::uint64_t watched = origin_of(active_->version);
   if (exploration_.count(watched)) return false;
   int episodes = 0;
@@ -151,14 +151,14 @@ bool Deployment::await_live_episodes() {
         const auto by = live_by_policy();
         const auto it = by.find(watched);
         episodes = it == by.end() ? 0 : it->second.episodes;
-        return episodes >= cfg_.live_episodes;
+        return episodes >= cfg_.live.episodes;
       },
-      std::chrono::duration<double>(cfg_.live_wait_s));
+      std::chrono::duration<double>(cfg_.live.wait_s));
   if (!done) {
     // Live selection cannot judge this version; say why it might be (no observations
     // from the plant reach the trainer, or its episodes are cut short or mixed).
     run_.say("trainer: v" + std::to_string(active_->version) + " ran " + std::to_string(episodes) + " of " +
-             std::to_string(cfg_.live_episodes) + " complete live episodes within " + num(cfg_.live_wait_s) +
+             std::to_string(cfg_.live.episodes) + " complete live episodes within " + num(cfg_.live.wait_s) +
              " s (observations received so far: " + std::to_string(link_->observations_received()) + ")");
     run_.event("live_wait_timeout", {{"version", active_->version},
                                      {"episodes", episodes},
@@ -168,19 +168,19 @@ bool Deployment::await_live_episodes() {
 }
 
 void Deployment::maybe_reinstate(const nlohmann::json& context) {
-  if (!link_ || cfg_.live_episodes <= 0 || !active_ || stopped_()) return;
+  if (!link_ || cfg_.live.episodes <= 0 || !active_ || stopped_()) return;
   const auto by = live_by_policy();
   const std::uint64_t current = origin_of(active_->version);
   const auto cur = by.find(current);
-  if (cur == by.end() || cur->second.episodes < cfg_.live_episodes) return;
+  if (cur == by.end() || cur->second.episodes < cfg_.live.episodes) return;
   std::optional<std::uint64_t> best_live;
   for (const auto& [origin, st] : by) {
-    if (exploration_.count(origin) || st.episodes < cfg_.live_episodes) continue;
+    if (exploration_.count(origin) || st.episodes < cfg_.live.episodes) continue;
     if (!best_live || st.mean_penalty < by.at(*best_live).mean_penalty) best_live = origin;
   }
   if (!best_live || *best_live == current) return;
   const auto& winner = by.at(*best_live);
-  if (!(cur->second.mean_penalty > winner.mean_penalty * (1.0 + cfg_.live_margin))) return;
+  if (!(cur->second.mean_penalty > winner.mean_penalty * (1.0 + cfg_.live.margin))) return;
   run_.say("trainer: v" + std::to_string(active_->version) + " runs worse live (mean penalty " +
            num(cur->second.mean_penalty) + " over " + std::to_string(cur->second.episodes) + " episodes) than v" +
            std::to_string(*best_live) + " (" + num(winner.mean_penalty) + " over " + std::to_string(winner.episodes) +

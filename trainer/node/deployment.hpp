@@ -8,8 +8,8 @@
 // publish takes the next. A version's "origin" is the version whose policy it runs (a
 // reinstated version runs an earlier one's); live figures are kept per origin.
 //
-// Live selection (TrainerNodeConfig::live_episodes > 0): await_live_episodes() waits
-// (at most live_wait_s) until the active version has run its live episodes;
+// Live selection (TrainerNodeConfig::live.episodes > 0): await_live_episodes() waits
+// (at most live.wait_s) until the active version has run its live episodes;
 // maybe_reinstate() publishes the best earlier version again when the active one runs
 // worse by more than live_margin. Both do nothing offline, without a version, or for
 // the exploration policy.
@@ -33,11 +33,11 @@ namespace fuzzyrl::trainer {
 
 class Deployment {
  public:
-  // Offline (config.publish false): publishing only writes the files, outcome "offline".
+  // Offline (config.dds.publish false): publishing only writes the files, outcome "offline".
   Deployment(const TrainerNodeConfig& config, const policy::PlantSpec& spec, RunFiles& run,
              std::function<bool()> stopped);
 
-  // Discovery: waits for the controller (config.discovery_timeout_s) and learns what
+  // Discovery: waits for the controller (config.dds.discovery_timeout_s) and learns what
   // it runs. Throws std::runtime_error naming the domain and topics when none appears,
   // "stopped" on a stop request. Offline: nothing.
   void discover();

@@ -55,26 +55,31 @@ policy::Policy lattice_policy(const std::string& plant, std::uint64_t seed, std:
 
 }  // namespace
 
-policy::Policy exploration_policy(const std::string& plant, const std::string& kind, std::uint64_t seed,
+ExplorationKind parse_exploration(const std::string& name) {
+  if (name == "uniform") return ExplorationKind::kUniform;
+  if (name == "lattice") return ExplorationKind::kLattice;
+  throw std::invalid_argument("exploration must be uniform or lattice, got '" + name + "'");
+}
+
+const char* exploration_name(ExplorationKind kind) { return kind == ExplorationKind::kLattice ? "lattice" : "uniform"; }
+
+policy::Policy exploration_policy(const std::string& plant, ExplorationKind kind, std::uint64_t seed,
                                   std::uint64_t version) {
   const plants::PlantInfo& info = plants::plant_info(plant);
   if (!info.observation_is_state) {
     throw std::invalid_argument("exploration policy: plant '" + plant +
                                 "' has none (its observations do not restart it, so they make no data set; give --data)");
   }
-  if (kind == "uniform") return policy::uniform_random_policy(plant, seed, version);
-  if (kind == "lattice") {
-    const policy::PlantSpec* spec = policy::find_plant_spec(plant);
-    if (spec == nullptr || spec->input_index("theta_dot") < 0 || spec->input_index("rho_dot") < 0) {
-      throw std::invalid_argument("exploration lattice: plant '" + plant + "' has no theta_dot and rho_dot to set levels of");
-    }
-    return lattice_policy(plant, seed, version);
+  if (kind == ExplorationKind::kUniform) return policy::uniform_random_policy(plant, seed, version);
+  const policy::PlantSpec* spec = policy::find_plant_spec(plant);
+  if (spec == nullptr || spec->input_index("theta_dot") < 0 || spec->input_index("rho_dot") < 0) {
+    throw std::invalid_argument("exploration lattice: plant '" + plant + "' has no theta_dot and rho_dot to set levels of");
   }
-  throw std::invalid_argument("exploration must be uniform or lattice, got '" + kind + "'");
+  return lattice_policy(plant, seed, version);
 }
 
-std::string exploration_note(const std::string& kind) {
-  if (kind == "lattice") return "theta_dot lattice of random levels (exploration.hpp)";
+std::string exploration_note(ExplorationKind kind) {
+  if (kind == ExplorationKind::kLattice) return "theta_dot lattice of random levels (exploration.hpp)";
   return "uniformly random actions, drawn by the controller (policy kind uniform_random)";
 }
 

@@ -31,14 +31,18 @@
 
 namespace fuzzyrl::trainer {
 
+enum class ExplorationKind { kUniform, kLattice };
+// "uniform" / "lattice"; throws std::invalid_argument naming anything else.
+ExplorationKind parse_exploration(const std::string& name);
+const char* exploration_name(ExplorationKind kind);
+
 // Throws std::invalid_argument for a plant whose observation is not its whole state
 // (the IB is trained from data files: its data need the full latent state, which no
-// topic carries), for a kind other than "uniform" and "lattice", and for "lattice" on
-// a plant without theta_dot and rho_dot.
-policy::Policy exploration_policy(const std::string& plant, const std::string& kind, std::uint64_t seed,
+// topic carries), and for the lattice on a plant without theta_dot and rho_dot.
+policy::Policy exploration_policy(const std::string& plant, ExplorationKind kind, std::uint64_t seed,
                                   std::uint64_t version);
 
 // One line for logs and provenance: what the exploration of `kind` does.
-std::string exploration_note(const std::string& kind);
+std::string exploration_note(ExplorationKind kind);
 
 }  // namespace fuzzyrl::trainer
