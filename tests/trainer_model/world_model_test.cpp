@@ -7,6 +7,7 @@
 
 #include "plants/dataset/dataset.hpp"
 #include "plants/ib/ib_steering.hpp"
+#include "plants/registry.hpp"
 #include "trainer/model/world_model.hpp"
 
 namespace fuzzyrl::trainer {
@@ -68,6 +69,22 @@ std::string error_of(const std::function<void()>& f) {
     return e.what();
   }
   return "";
+}
+
+// Every plant of the registry has a world model the trainer can train and read back; a
+// name outside it has none and is refused naming the known plants.
+TEST(WorldModel, EveryRegisteredPlantHasOne) {
+  for (const std::string& plant : plants::plant_names()) {
+    EXPECT_TRUE(has_world_model(plant)) << plant;
+    EXPECT_GT(default_train_config(plant).net.max_epochs, 0) << plant;
+  }
+  EXPECT_FALSE(has_world_model("acrobot"));
+  try {
+    (void)default_train_config("acrobot");
+    ADD_FAILURE() << "acrobot has no model";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("mountaincar"), std::string::npos) << e.what();
+  }
 }
 
 TEST(WorldModel, CartpoleBeatsTheNoChangeBaseline) {

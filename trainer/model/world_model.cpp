@@ -55,14 +55,6 @@ std::vector<std::string> required_columns(const std::string& plant) {
   return cols;
 }
 
-// The plants the generic state model serves: every plant but the two with models of
-// their own, whose observation is its whole state and whose reward is the goal rule.
-bool has_state_model(const std::string& plant) {
-  const plants::PlantInfo* info = plants::find_plant_info(plant);
-  return plant != "cartpole" && plant != "ib" && info != nullptr && info->observation_is_state && info->has_goal &&
-         info->in_goal != nullptr;
-}
-
 int col(const plants::Dataset& d, const std::string& name) {
   const int c = d.column(name);
   if (c < 0) throw std::runtime_error("data set has no column '" + name + "'");
@@ -682,6 +674,187 @@ nlohmann::json report_json(const Job& job) {
           {"train_rows", job.x_train.cols()}, {"validation_rows", job.x_val.cols()}};
 }
 
+// ---------------------------------------------------------------------------
+// Model kinds: each plant's world model (its training defaults, its training and its
+// file reader), found by plant name. The plant registry (plants/registry.hpp) may
+// include nothing of the trainer's, so the models are registered here.
+// ---------------------------------------------------------------------------
+
+// What a kind's training works with: the data, its split and the configuration, and
+// the networks to fit (trained together by run_jobs, their records kept in the file).
+struct Training {
+  const plants::Dataset& data;
+  const Split& split;
+  const ModelTrainConfig& config;
+  const std::function<void(const std::string&)>& progress;
+  std::vector<Job> jobs;
+  nlohmann::json networks = nlohmann::json::object();  // records of networks trained outside jobs (IB)
+
+  void add_job(std::string name, MatrixF xt, MatrixF yt, MatrixF xv, MatrixF yv, OutputKind kind) {
+    Job job{std::move(name), std::move(xt), std::move(yt), std::move(xv), std::move(yv), kind, config.net, {}, {}};
+    job.config.seed = child_seed(config.seed, SeedStream::kCartpoleNetwork, jobs.size());
+    jobs.push_back(std::move(job));
+  }
+  void run() {
+    const int threads = config.threads > 0 ? config.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+    run_jobs(jobs, threads, progress);
+  }
+};
+
+// A model file's networks by name; a missing one is an error naming it.
+using NetworkReader = std::function<Network(const char* name)>;
+
+struct ModelKind {
+  ModelTrainConfig (*defaults)();
+  std::unique_ptr<WorldModel> (*train)(Training& training);
+  std::unique_ptr<WorldModel> (*read)(const nlohmann::json& file, const std::string& plant, const NetworkReader& net,
+                                      const std::string& where);
+};
+
+// A low-dimensional smooth map (the cart-pole, the state model) needs no more than
+// 32-wide layers; the rollout cost is dominated by the hidden 32x32 product (64 would
+// cost 3x).
+ModelTrainConfig small_smooth_defaults() {
+  ModelTrainConfig c;
+  c.net.hidden = {32, 32};
+  c.net.max_epochs = 400;
+  c.net.batch_size = 64;
+  c.net.patience = 40;
+  c.net.learning_rate = 2e-3F;
+  return c;
+}
+
+ModelTrainConfig ib_defaults() {
+  ModelTrainConfig c;
+  c.net.hidden = {64, 64};
+  c.net.max_epochs = 80;
+  c.net.batch_size = 128;
+  c.net.patience = 12;
+  c.net.learning_rate = 1e-3F;
+  return c;
+}
+
+std::unique_ptr<WorldModel> train_cartpole(Training& t) {
+  const plants::Dataset& data = t.data;
+  const Split& split = t.split;
+  const MatrixF xt = cart_inputs(data, split.train_rows);
+  const MatrixF xv = cart_inputs(data, split.val_rows);
+  if (t.config.cartpole_joint) {
+    // One network, the four changes as its rows (each normalised on its own).
+    auto joint_targets = [&](const std::vector<std::size_t>& rows) {
+      MatrixF y(4, static_cast<Eigen::Index>(rows.size()));
+      for (int k = 0; k < 4; ++k) y.row(k) = cart_targets(data, rows, k);
+      return y;
+    };
+    t.add_job("d_state", xt, joint_targets(split.train_rows), xv, joint_targets(split.val_rows), OutputKind::kLinear);
+  } else {
+    for (int k = 0; k < 4; ++k) {
+      t.add_job(std::string("d_") + kCartState[static_cast<std::size_t>(k)], xt, cart_targets(data, split.train_rows, k), xv,
+                cart_targets(data, split.val_rows, k), OutputKind::kLinear);
+    }
+  }
+  t.add_job("goal", xt, cart_targets(data, split.train_rows, 4), xv, cart_targets(data, split.val_rows, 4), OutputKind::kLogistic);
+  t.run();
+  std::vector<Network> deltas;
+  for (std::size_t k = 0; k + 1 < t.jobs.size(); ++k) deltas.push_back(t.jobs[k].result);
+  return std::make_unique<CartpoleModel>(std::move(deltas), t.jobs.back().result, t.config.cartpole_reward,
+                                         cart_support(data, split.train_rows, t.config.support_margin));
+}
+
+std::unique_ptr<WorldModel> train_ib(Training& t) {
+  IbTrained ib = train_ib_model(t.data, t.split.train_rows, t.split.val_rows, t.split.row_traj_begin, t.config, t.progress);
+  t.networks = std::move(ib.networks);
+  return std::move(ib.model);
+}
+
+std::unique_ptr<WorldModel> train_state(Training& t) {
+  t.add_job("d_state", state_inputs(t.data, t.split.train_rows), state_targets(t.data, t.split.train_rows),
+            state_inputs(t.data, t.split.val_rows), state_targets(t.data, t.split.val_rows), OutputKind::kLinear);
+  t.run();
+  return std::make_unique<StateModel>(t.data.plant, t.jobs.front().result);
+}
+
+std::unique_ptr<WorldModel> read_cartpole(const nlohmann::json& j, const std::string& /*plant*/, const NetworkReader& net,
+                                          const std::string& where) {
+  const nlohmann::json& nets = j["networks"];
+  CartpoleReward reward = CartpoleReward::kExact;
+  CartpoleModel::Support support;
+  if (j.contains("options")) {
+    const nlohmann::json& o = j["options"];
+    if (!o.is_object()) throw std::runtime_error(where + ": options: not an object");
+    if (o.contains("reward")) {
+      if (!o["reward"].is_string()) throw std::runtime_error(where + ": options.reward: not a string");
+      try {
+        reward = cartpole_reward_from_name(o["reward"].get<std::string>());
+      } catch (const std::runtime_error& e) {
+        throw std::runtime_error(where + ": options.reward: " + e.what());
+      }
+    }
+    if (o.contains("support")) {
+      const nlohmann::json& sp = o["support"];
+      for (const char* key : {"lo", "hi"}) {
+        if (!sp.is_object() || !sp.contains(key) || !sp[key].is_array() || sp[key].size() != 4) {
+          throw std::runtime_error(where + ": options.support." + key + ": expected an array of 4 numbers");
+        }
+        for (std::size_t k = 0; k < 4; ++k) {
+          if (!sp[key][k].is_number()) {
+            throw std::runtime_error(where + ": options.support." + key + ": expected an array of 4 numbers");
+          }
+          (key[0] == 'l' ? support.lo : support.hi)[k] = sp[key][k].get<double>();
+        }
+      }
+      for (std::size_t k = 0; k < 4; ++k) {
+        if (!(support.lo[k] <= support.hi[k])) throw std::runtime_error(where + ": options.support: lo > hi");
+      }
+      support.clip = true;
+      // Files without "mode" predate it and clipped.
+      if (sp.contains("mode")) {
+        if (!sp["mode"].is_string() || (sp["mode"] != "absorb" && sp["mode"] != "clip")) {
+          throw std::runtime_error(where + ": options.support.mode: expected \"absorb\" or \"clip\"");
+        }
+        support.absorb = sp["mode"] == "absorb";
+      }
+    }
+  }
+  // d_state (one joint network) or the paper's four networks.
+  std::vector<Network> deltas;
+  if (nets.contains("d_state")) {
+    deltas.push_back(net("d_state"));
+  } else {
+    for (const char* name : {"d_theta", "d_theta_dot", "d_rho", "d_rho_dot"}) deltas.push_back(net(name));
+  }
+  return std::make_unique<CartpoleModel>(std::move(deltas), net("goal"), reward, support);
+}
+
+std::unique_ptr<WorldModel> read_ib(const nlohmann::json& j, const std::string& /*plant*/, const NetworkReader& /*net*/,
+                                    const std::string& where) {
+  return parse_ib_model(j, where);
+}
+
+std::unique_ptr<WorldModel> read_state(const nlohmann::json& /*j*/, const std::string& plant, const NetworkReader& net,
+                                       const std::string& /*where*/) {
+  return std::make_unique<StateModel>(plant, net("d_state"));
+}
+
+const ModelKind* find_model_kind(const std::string& plant) {
+  static const ModelKind kCartpole{small_smooth_defaults, train_cartpole, read_cartpole};
+  static const ModelKind kIb{ib_defaults, train_ib, read_ib};
+  // Every other goal plant whose observation is its whole state and whose reward is
+  // the goal rule (the mountain car): one network for the change of the state.
+  static const ModelKind kState{small_smooth_defaults, train_state, read_state};
+  if (plant == "cartpole") return &kCartpole;
+  if (plant == "ib") return &kIb;
+  const plants::PlantInfo* info = plants::find_plant_info(plant);
+  if (info != nullptr && info->observation_is_state && info->has_goal && info->in_goal != nullptr) return &kState;
+  return nullptr;
+}
+
+const ModelKind& model_kind(const std::string& plant) {
+  const ModelKind* kind = find_model_kind(plant);
+  if (kind == nullptr) throw std::runtime_error("no world model for plant '" + plant + "' (known: " + plants::known_plant_names() + ")");
+  return *kind;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -766,85 +939,20 @@ std::uint64_t dataset_fingerprint(const plants::Dataset& data) {
 // ---------------------------------------------------------------------------
 // Training
 // ---------------------------------------------------------------------------
-ModelTrainConfig default_train_config(const std::string& plant) {
-  ModelTrainConfig c;
-  if (plant == "cartpole") {
-    // 32-wide: the cart-pole's smooth dynamics do not need more, and the rollout
-    // cost is dominated by the hidden 32x32 product (64 would cost 3x).
-    c.net.hidden = {32, 32};
-    c.net.max_epochs = 400;
-    c.net.batch_size = 64;
-    c.net.patience = 40;
-    c.net.learning_rate = 2e-3F;
-  } else if (plant == "ib") {
-    c.net.hidden = {64, 64};
-    c.net.max_epochs = 80;
-    c.net.batch_size = 128;
-    c.net.patience = 12;
-    c.net.learning_rate = 1e-3F;
-  } else if (has_state_model(plant)) {
-    // The cart-pole's settings: a low-dimensional smooth map needs no more.
-    c.net.hidden = {32, 32};
-    c.net.max_epochs = 400;
-    c.net.batch_size = 64;
-    c.net.patience = 40;
-    c.net.learning_rate = 2e-3F;
-  } else {
-    throw std::runtime_error("no world model for plant '" + plant + "' (known: " + plants::known_plant_names() + ")");
-  }
-  return c;
-}
+bool has_world_model(const std::string& plant) { return find_model_kind(plant) != nullptr; }
+
+ModelTrainConfig default_train_config(const std::string& plant) { return model_kind(plant).defaults(); }
 
 std::unique_ptr<WorldModel> train_world_model(const plants::Dataset& data, const std::string& where,
                                               const ModelTrainConfig& config,
                                               const std::function<void(const std::string&)>& progress) {
-  const std::string& plant = data.plant;
-  check_dataset(data, plant, where);
+  const ModelKind& kind = model_kind(data.plant);
+  check_dataset(data, data.plant, where);
   const Split split = split_rows(data, config.validation_fraction, config.seed);
-  const int threads = config.threads > 0 ? config.threads : std::max(1U, std::thread::hardware_concurrency());
-  std::vector<Job> jobs;
-  auto add_job = [&](std::string name, MatrixF xt, MatrixF yt, MatrixF xv, MatrixF yv, OutputKind kind) {
-    Job job{std::move(name), std::move(xt), std::move(yt), std::move(xv), std::move(yv), kind, config.net, {}, {}};
-    job.config.seed = child_seed(config.seed, SeedStream::kCartpoleNetwork, jobs.size());
-    jobs.push_back(std::move(job));
-  };
-  std::unique_ptr<WorldModel> model;
-  nlohmann::json ib_networks;  // IB: the training record of its networks
-  if (plant == "cartpole") {
-    const MatrixF xt = cart_inputs(data, split.train_rows);
-    const MatrixF xv = cart_inputs(data, split.val_rows);
-    if (config.cartpole_joint) {
-      // One network, the four changes as its rows (each normalised on its own).
-      auto joint_targets = [&](const std::vector<std::size_t>& rows) {
-        MatrixF y(4, static_cast<Eigen::Index>(rows.size()));
-        for (int k = 0; k < 4; ++k) y.row(k) = cart_targets(data, rows, k);
-        return y;
-      };
-      add_job("d_state", xt, joint_targets(split.train_rows), xv, joint_targets(split.val_rows), OutputKind::kLinear);
-    } else {
-      for (int k = 0; k < 4; ++k) {
-        add_job(std::string("d_") + kCartState[static_cast<std::size_t>(k)], xt, cart_targets(data, split.train_rows, k), xv,
-                cart_targets(data, split.val_rows, k), OutputKind::kLinear);
-      }
-    }
-    add_job("goal", xt, cart_targets(data, split.train_rows, 4), xv, cart_targets(data, split.val_rows, 4), OutputKind::kLogistic);
-    run_jobs(jobs, threads, progress);
-    std::vector<Network> deltas;
-    for (std::size_t k = 0; k + 1 < jobs.size(); ++k) deltas.push_back(jobs[k].result);
-    model = std::make_unique<CartpoleModel>(std::move(deltas), jobs.back().result, config.cartpole_reward,
-                                            cart_support(data, split.train_rows, config.support_margin));
-  } else if (has_state_model(plant)) {
-    add_job("d_state", state_inputs(data, split.train_rows), state_targets(data, split.train_rows),
-            state_inputs(data, split.val_rows), state_targets(data, split.val_rows), OutputKind::kLinear);
-    run_jobs(jobs, threads, progress);
-    model = std::make_unique<StateModel>(plant, jobs.front().result);
-  } else {
-    IbTrained ib = train_ib_model(data, split.train_rows, split.val_rows, split.row_traj_begin, config, progress);
-    model = std::move(ib.model);
-    ib_networks = std::move(ib.networks);
-  }
-  nlohmann::json nets = ib_networks.is_object() ? ib_networks : nlohmann::json::object();
-  for (const Job& job : jobs) nets[job.name] = report_json(job);
+  Training training{data, split, config, progress, {}, nlohmann::json::object()};
+  std::unique_ptr<WorldModel> model = kind.train(training);
+  nlohmann::json nets = std::move(training.networks);
+  for (const Job& job : training.jobs) nets[job.name] = report_json(job);
   model->training = {{"data", where},
                      {"data_rows", data.rows},
                      {"data_fingerprint", std::to_string(dataset_fingerprint(data))},
@@ -914,61 +1022,9 @@ std::unique_ptr<WorldModel> parse_world_model(const std::string& text, const std
   };
   std::unique_ptr<WorldModel> model;
   try {
-    if (plant == "cartpole") {
-      CartpoleReward reward = CartpoleReward::kExact;
-      CartpoleModel::Support support;
-      if (j.contains("options")) {
-        const nlohmann::json& o = j["options"];
-        if (!o.is_object()) throw std::runtime_error(where + ": options: not an object");
-        if (o.contains("reward")) {
-          if (!o["reward"].is_string()) throw std::runtime_error(where + ": options.reward: not a string");
-          try {
-            reward = cartpole_reward_from_name(o["reward"].get<std::string>());
-          } catch (const std::runtime_error& e) {
-            throw std::runtime_error(where + ": options.reward: " + e.what());
-          }
-        }
-        if (o.contains("support")) {
-          const nlohmann::json& sp = o["support"];
-          for (const char* key : {"lo", "hi"}) {
-            if (!sp.is_object() || !sp.contains(key) || !sp[key].is_array() || sp[key].size() != 4) {
-              throw std::runtime_error(where + ": options.support." + key + ": expected an array of 4 numbers");
-            }
-            for (std::size_t k = 0; k < 4; ++k) {
-              if (!sp[key][k].is_number()) {
-                throw std::runtime_error(where + ": options.support." + key + ": expected an array of 4 numbers");
-              }
-              (key[0] == 'l' ? support.lo : support.hi)[k] = sp[key][k].get<double>();
-            }
-          }
-          for (std::size_t k = 0; k < 4; ++k) {
-            if (!(support.lo[k] <= support.hi[k])) throw std::runtime_error(where + ": options.support: lo > hi");
-          }
-          support.clip = true;
-          // Files without "mode" predate it and clipped.
-          if (sp.contains("mode")) {
-            if (!sp["mode"].is_string() || (sp["mode"] != "absorb" && sp["mode"] != "clip")) {
-              throw std::runtime_error(where + ": options.support.mode: expected \"absorb\" or \"clip\"");
-            }
-            support.absorb = sp["mode"] == "absorb";
-          }
-        }
-      }
-      // d_state (one joint network) or the paper's four networks.
-      std::vector<Network> deltas;
-      if (nets.contains("d_state")) {
-        deltas.push_back(net("d_state"));
-      } else {
-        for (const char* name : {"d_theta", "d_theta_dot", "d_rho", "d_rho_dot"}) deltas.push_back(net(name));
-      }
-      model = std::make_unique<CartpoleModel>(std::move(deltas), net("goal"), reward, support);
-    } else if (plant == "ib") {
-      model = parse_ib_model(j, where);
-    } else if (has_state_model(plant)) {
-      model = std::make_unique<StateModel>(plant, net("d_state"));
-    } else {
-      throw std::runtime_error("plant: unknown plant '" + plant + "' (known: " + plants::known_plant_names() + ")");
-    }
+    const ModelKind* kind = find_model_kind(plant);
+    if (kind == nullptr) throw std::runtime_error("plant: unknown plant '" + plant + "' (known: " + plants::known_plant_names() + ")");
+    model = kind->read(j, plant, net, where);
   } catch (const std::runtime_error& e) {
     const std::string msg = e.what();
     if (msg.rfind(where, 0) == 0) throw;

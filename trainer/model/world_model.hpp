@@ -174,7 +174,13 @@ struct ModelTrainConfig {
   int ib_rollout_rounds = 0;
 };
 
+// Whether the plant has a world model: the cart-pole's and the IB's own, or the
+// generic state model of a goal plant whose observation is its whole state (the
+// mountain car). The models are registered by plant in world_model.cpp.
+bool has_world_model(const std::string& plant);
+
 // The defaults `fuzzyrl model train` uses (cart-pole ~1 min, IB a few minutes on 2 cores).
+// Throws std::runtime_error for a plant without a world model.
 ModelTrainConfig default_train_config(const std::string& plant);
 
 // Trains the plant's model. `progress(message)` gets one line per finished network
