@@ -46,6 +46,18 @@ DemoRun run_demo(const fs::path& dir, int domain, const std::string& args) {
   return r;
 }
 
+// What every plant's quick demo must show: it ran, swapped in a learned version, and the
+// final version did better live than the exploration it learned from (mean penalty
+// over the complete episodes each ran).
+void expect_learned_beats_exploration(const nlohmann::json& report) {
+  ASSERT_TRUE(report.is_object());
+  EXPECT_TRUE(report["ok"].get<bool>()) << report.dump(2);
+  EXPECT_GE(report["swaps"].get<int>(), 1) << report.dump(2);
+  ASSERT_TRUE(report["exploration_penalty"].is_number()) << report.dump(2);
+  ASSERT_TRUE(report["final_penalty"].is_number()) << report.dump(2);
+  EXPECT_LT(report["final_penalty"].get<double>(), report["exploration_penalty"].get<double>()) << report.dump(2);
+}
+
 // The quick demo's final policy must be better live than the exploration policy it
 // learned from: mean penalty (steps outside the goal per 200-step episode) over the
 // complete episodes each ran. Exploration almost never reaches the goal (~197.6); the
@@ -57,12 +69,8 @@ TEST(IntegrationDemo, QuickDemoSwapsInABetterPolicyLive) {
   const DemoRun run = run_demo(dir, 210, "--quick --extra-swarm fresh");
   ASSERT_EQ(run.rc, 0) << run.err;
   const auto report = nlohmann::json::parse(slurp(dir / "out.json"));
-  ASSERT_TRUE(report.is_object());
-  EXPECT_TRUE(report["ok"].get<bool>()) << report.dump(2);
-  EXPECT_GE(report["swaps"].get<int>(), 1) << report.dump(2);
-  ASSERT_TRUE(report["exploration_penalty"].is_number()) << report.dump(2);
-  ASSERT_TRUE(report["final_penalty"].is_number()) << report.dump(2);
-  EXPECT_LT(report["final_penalty"].get<double>(), report["exploration_penalty"].get<double>()) << report.dump(2);
+  expect_learned_beats_exploration(report);
+  if (::testing::Test::HasFatalFailure()) return;
   // The final policy on the real plant from the 100 test states (paper protocol): it
   // reaches the goal from some of them (never reaching it costs the whole discounted
   // horizon, (1 - 0.994^500) / 0.006 = 158.5).
@@ -255,12 +263,8 @@ TEST(IntegrationDemo, MountainCarQuickDemoSwapsInAPolicyThatHoldsTheGoal) {
   const DemoRun run = run_demo(dir, 214, "--plant mountaincar --quick --no-plots");
   ASSERT_EQ(run.rc, 0) << run.err;
   const auto report = nlohmann::json::parse(slurp(dir / "out.json"));
-  ASSERT_TRUE(report.is_object());
-  EXPECT_TRUE(report["ok"].get<bool>()) << report.dump(2);
-  EXPECT_GE(report["swaps"].get<int>(), 1) << report.dump(2);
-  ASSERT_TRUE(report["exploration_penalty"].is_number()) << report.dump(2);
-  ASSERT_TRUE(report["final_penalty"].is_number()) << report.dump(2);
-  EXPECT_LT(report["final_penalty"].get<double>(), report["exploration_penalty"].get<double>()) << report.dump(2);
+  expect_learned_beats_exploration(report);
+  if (::testing::Test::HasFatalFailure()) return;
   const auto& real = report["final_real_test"];
   ASSERT_TRUE(real.is_object() && real.contains("success_rate")) << report.dump(2);
   EXPECT_EQ(real["horizon"].get<int>(), 200);
@@ -281,7 +285,8 @@ TEST(IntegrationDemo, RefusesOptionsItCannotHonour) {
                                                       {"--extra-swarm sideways", "--extra-swarm"},
                                                       {"--plant ib --until-live-success 3", "--until-live-success"},
                                                       {"--method fgprl", "--method"},
-                                                      {"--plant ib --method gp", "--method"}};
+                                                      {"--plant ib --method gp", "--method"},
+                                                      {"--plant acrobot", "the plants with a demo"}};
   for (const auto& [args, option] : cases) {
     const DemoRun run = run_demo(dir, 212, args);
     EXPECT_NE(run.rc, 0) << args;

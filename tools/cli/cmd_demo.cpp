@@ -252,7 +252,7 @@ DemoPlan ib_plan(bool quick, const std::string& method) {
 // (`fuzzyrl dataset --plant mountaincar`) 2 rules and 10,000 evaluations reached the
 // goal from all 100 test starts (docs/notes/cartpole.md), so the plan is small: 60 s of
 // recording (3,000 transitions), 4 rounds of 100 x 50 from 100 start states.
-DemoPlan mountaincar_plan(bool quick) {
+DemoPlan mountaincar_plan(bool quick, const std::string& /*method*/) {
   DemoPlan p;
   p.episode_steps = 200;
   p.record_s = quick ? 30 : 60;
@@ -271,9 +271,7 @@ DemoPlan mountaincar_plan(bool quick) {
   return p;
 }
 
-DemoPlan plan_for(const std::string& plant, bool quick, const std::string& ib_method) {
-  if (plant == "ib") return ib_plan(quick, ib_method);
-  if (plant == "mountaincar") return mountaincar_plan(quick);
+DemoPlan cartpole_plan(bool quick, const std::string& /*method*/) {
   DemoPlan p;
   if (quick) {
     // The recording is the long part (real time); the search is cheap at 30 states x
@@ -298,6 +296,19 @@ DemoPlan plan_for(const std::string& plant, bool quick, const std::string& ib_me
     p.deadline_s = 240;
   }
   return p;
+}
+
+// The plants with a demo: each plant's plan (a plant of the registry without one has no
+// demo yet).
+using PlanMaker = DemoPlan (*)(bool quick, const std::string& method);
+const std::map<std::string, PlanMaker>& demo_plans() {
+  static const std::map<std::string, PlanMaker> plans{
+      {"cartpole", cartpole_plan}, {"ib", ib_plan}, {"mountaincar", mountaincar_plan}};
+  return plans;
+}
+
+DemoPlan plan_for(const std::string& plant, bool quick, const std::string& method) {
+  return demo_plans().at(plant)(quick, method);
 }
 
 // The final policy on the real plant from the fitness's test start states: a figure
@@ -392,8 +403,13 @@ struct StatusWatch {
 };
 
 void run_demo(const DemoOptions& o) {
-  if (o.plant != "cartpole" && o.plant != "ib" && o.plant != "mountaincar") {
-    throw UserError("--plant must be cartpole, ib or mountaincar, got '" + o.plant + "'");
+  if (demo_plans().count(o.plant) == 0) {
+    std::string known;
+    for (const auto& [plant, make] : demo_plans()) {
+      if (!known.empty()) known += ", ";
+      known += plant;
+    }
+    throw UserError("--plant must be one of " + known + " (the plants with a demo), got '" + o.plant + "'");
   }
   const bool ib = o.plant == "ib";
   if (o.method != "fpsrl" && o.method != "fgprl") throw UserError("--method must be fpsrl or fgprl, got '" + o.method + "'");
