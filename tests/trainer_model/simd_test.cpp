@@ -92,6 +92,26 @@ TEST(Simd, SinCosWithinTheirBoundOnMinusPiToPi) {
   EXPECT_LE(max_error(-pi, pi, 1e-6F, cos_f, [](double x) { return std::cos(x); }), 2e-7);
 }
 
+// The double version (the cart-pole equations model) to a few ulps of libm's.
+TEST(Simd, SinCosDoubleWithinTheirBoundOnMinusPiToPi) {
+  constexpr double pi = 3.141592653589793;
+  double worst_sin = 0, worst_cos = 0;
+  alignas(64) double x[simd::kLanesD], s[simd::kLanesD], c[simd::kLanesD];
+  for (double x0 = -pi; x0 <= pi; x0 += 1e-5 * simd::kLanesD) {
+    for (int l = 0; l < simd::kLanesD; ++l) x[l] = std::min(pi, x0 + 1e-5 * l);
+    simd::vd vs, vc;
+    simd::sincos_d(simd::load_d(x), vs, vc);
+    simd::store_d(s, vs);
+    simd::store_d(c, vc);
+    for (int l = 0; l < simd::kLanesD; ++l) {
+      worst_sin = std::max(worst_sin, std::abs(s[l] - std::sin(x[l])));
+      worst_cos = std::max(worst_cos, std::abs(c[l] - std::cos(x[l])));
+    }
+  }
+  EXPECT_LE(worst_sin, 5e-16);
+  EXPECT_LE(worst_cos, 5e-16);
+}
+
 // Largest relative error of f against reference over a logarithmic sweep.
 template <typename F, typename R>
 double max_relative_error(const std::vector<float>& xs, F f, R reference) {

@@ -316,7 +316,7 @@ const Registrar kRegistrar{"fpsrl", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("fpsrl", "FPSRL: particle swarm over a fixed fuzzy rule structure on a world model");
   auto o = std::make_shared<Options>();
   cmd->add_option("--plant", o->plant, "cartpole, ib or mountaincar")->required();
-  cmd->add_option("--model", o->model, "World model file (fuzzyrl model train)")->required();
+  cmd->add_option("--model", o->model, "World model file (fuzzyrl model train; or fuzzyrl model equations: the true dynamics)")->required();
   cmd->add_option("--rules", o->rules, "Rules per rule base (cart-pole: 2, 4, 6, 8 in the paper)")->required();
   cmd->add_option("--inputs", o->inputs,
                   "Inputs of every rule: 'a,b,c' for every rule base or 'a,b;c,d;e,f' per action "

@@ -1,4 +1,6 @@
-// `fuzzyrl model train|eval`: learn a world model from a data set, and measure it.
+// `fuzzyrl model train|eval|equations`: learn a world model from a data set, measure
+// it, or write the cart-pole's own equations as a model file (the true dynamics at the
+// model engine's speed, trainer/model/cartpole_equations.hpp).
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -12,6 +14,7 @@
 #include "plants/dataset/dataset.hpp"
 #include "plants/registry.hpp"
 #include "tools/cli/command.hpp"
+#include "trainer/model/cartpole_equations.hpp"
 #include "trainer/model/world_model.hpp"
 
 namespace fuzzyrl::cli {
@@ -26,6 +29,13 @@ struct TrainOptions {
   int threads = 0;
   std::string hidden;          // "32,32"; empty => the plant's default
   std::string cartpole_nets = "joint";
+  bool json = false;
+};
+
+struct EquationsOptions {
+  std::string plant = "cartpole";
+  std::string out;
+  int substeps = 10;
   bool json = false;
 };
 
@@ -97,6 +107,29 @@ void run_train(const TrainOptions& o) {
   }
 }
 
+void run_equations(const EquationsOptions& o) {
+  if (o.plant != "cartpole") {
+    throw UserError("--plant: the equations model is the cart-pole's (its plant's equations of motion), got '" + o.plant +
+                    "'");
+  }
+  std::unique_ptr<trainer::WorldModel> model;
+  try {
+    model = trainer::make_cartpole_equations_model(o.substeps);
+  } catch (const std::invalid_argument& e) {
+    throw UserError(std::string("--substeps: ") + e.what());
+  }
+  model->training = {{"dynamics", "the cart-pole's equations of motion, RK4 at " + std::to_string(o.substeps) +
+                                      " steps per control period (plants/cartpole/cartpole_plant.hpp's constants)"}};
+  try {
+    trainer::save_world_model(*model, o.out);
+  } catch (const std::runtime_error& e) {
+    throw UserError(std::string("--out: ") + e.what());
+  }
+  std::fprintf(stderr, "model equations: wrote %s (cart-pole equations, %d RK4 steps per period)\n", o.out.c_str(),
+               o.substeps);
+  if (o.json) std::printf("%s\n", nlohmann::json{{"model", o.out}, {"plant", o.plant}, {"substeps", o.substeps}}.dump().c_str());
+}
+
 void run_eval(const EvalOptions& o) {
   std::unique_ptr<trainer::WorldModel> model;
   try {
@@ -128,7 +161,7 @@ void run_eval(const EvalOptions& o) {
 }
 
 const Registrar kRegistrar{"model", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("model", "Train and evaluate neural world models");
+  auto* cmd = app.add_subcommand("model", "Train and evaluate neural world models, or write the cart-pole's equations as one");
   cmd->require_subcommand(1);
 
   auto t = std::make_shared<TrainOptions>();
@@ -144,6 +177,16 @@ const Registrar kRegistrar{"model", [](CLI::App& app) {
                     "Cart-pole state-change networks: joint (default, one network with 4 outputs) or separate (the paper's 4)");
   train->add_flag("--json", t->json, "Print one JSON object (the training record)");
   train->callback([t] { run_train(*t); });
+
+  auto q = std::make_shared<EquationsOptions>();
+  auto* equations = cmd->add_subcommand(
+      "equations", "Write the cart-pole's own equations of motion as a model file: --model then scores on the true "
+                   "dynamics at the model engine's speed");
+  equations->add_option("--plant", q->plant, "cartpole (the one plant with equations here)")->capture_default_str();
+  equations->add_option("--out", q->out, "Model file to write (JSON)")->required();
+  equations->add_option("--substeps", q->substeps, "RK4 steps per control period (the plant's: 10)")->capture_default_str();
+  equations->add_flag("--json", q->json, "Print one JSON object");
+  equations->callback([q] { run_equations(*q); });
 
   auto e = std::make_shared<EvalOptions>();
   auto* eval = cmd->add_subcommand("eval", "One-step and open-loop errors of a model on a data set");

@@ -174,4 +174,41 @@ inline void sincos_f(vf x, vf& s, vf& c) {
   c = sign * (1.0F + z * pc);
 }
 
+// sin and cos of x in [-pi, pi] in double (the cart-pole equations model): the same
+// reflection into [-pi/2, pi/2], then Taylor polynomials to degree 21 and 22, whose
+// truncation is below 2e-20 there. Absolute error about 2e-16 (rounding of the
+// reflection and of Horner's scheme; simd_test.cpp).
+inline void sincos_d(vd x, vd& s, vd& c) {
+  constexpr double kPi = 3.141592653589793;
+  constexpr double kHalfPi = 1.5707963267948966;
+  const vm reflect_hi = x > kHalfPi;
+  const vm reflect_lo = x < -kHalfPi;
+  const vd y = reflect_hi ? splat_d(kPi) - x : (reflect_lo ? splat_d(-kPi) - x : x);
+  const vd sign = (reflect_hi | reflect_lo) ? splat_d(-1.0) : splat_d(1.0);
+  const vd z = y * y;
+  vd ps = splat_d(1.95729410633912626e-20);  // 1/21!
+  ps = ps * z - 8.22063524662432950e-18;     // -1/19!
+  ps = ps * z + 2.81145725434552060e-15;     // 1/17!
+  ps = ps * z - 7.64716373181981641e-13;     // -1/15!
+  ps = ps * z + 1.60590438368216133e-10;     // 1/13!
+  ps = ps * z - 2.50521083854417202e-08;     // -1/11!
+  ps = ps * z + 2.75573192239858925e-06;     // 1/9!
+  ps = ps * z - 1.98412698412698413e-04;     // -1/7!
+  ps = ps * z + 8.33333333333333322e-03;     // 1/5!
+  ps = ps * z - 1.66666666666666657e-01;     // -1/3!
+  s = y + y * z * ps;
+  vd pc = splat_d(-8.89679139245057408e-22);  // -1/22!
+  pc = pc * z + 4.11031762331216484e-19;      // 1/20!
+  pc = pc * z - 1.56192069685862253e-16;      // -1/18!
+  pc = pc * z + 4.77947733238738525e-14;      // 1/16!
+  pc = pc * z - 1.14707455977297245e-11;      // -1/14!
+  pc = pc * z + 2.08767569878681002e-09;      // 1/12!
+  pc = pc * z - 2.75573192239858883e-07;      // -1/10!
+  pc = pc * z + 2.48015873015873016e-05;      // 1/8!
+  pc = pc * z - 1.38888888888888894e-03;      // -1/6!
+  pc = pc * z + 4.16666666666666644e-02;      // 1/4!
+  pc = pc * z - 0.5;
+  c = sign * (1.0 + z * pc);
+}
+
 }  // namespace fuzzyrl::trainer::simd

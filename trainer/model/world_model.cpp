@@ -17,6 +17,7 @@
 #include "plants/registry.hpp"
 #include "rt_controller/policy/bounded_json.hpp"
 #include "rt_controller/policy/input_file.hpp"
+#include "trainer/model/cartpole_equations.hpp"
 #include "trainer/model/ib_model.hpp"
 #include "trainer/model/simd.hpp"
 #include "trainer/model/tile_mlp.hpp"
@@ -776,6 +777,19 @@ std::unique_ptr<WorldModel> train_state(Training& t) {
 
 std::unique_ptr<WorldModel> read_cartpole(const nlohmann::json& j, const std::string& /*plant*/, const NetworkReader& net,
                                           const std::string& where) {
+  // The equations themselves (cartpole_equations.hpp): no networks.
+  if (j.contains("options") && j["options"].is_object() && j["options"].contains("dynamics")) {
+    const nlohmann::json& o = j["options"];
+    if (o["dynamics"] != "equations") throw std::runtime_error(where + ": options.dynamics: expected \"equations\"");
+    int substeps = 10;
+    if (o.contains("substeps")) {
+      if (!o["substeps"].is_number_integer() || o["substeps"] < 1 || o["substeps"] > 1000) {
+        throw std::runtime_error(where + ": options.substeps: expected an integer in 1..1000");
+      }
+      substeps = o["substeps"].get<int>();
+    }
+    return make_cartpole_equations_model(substeps);
+  }
   const nlohmann::json& nets = j["networks"];
   CartpoleReward reward = CartpoleReward::kExact;
   CartpoleModel::Support support;
