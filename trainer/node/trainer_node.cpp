@@ -30,8 +30,10 @@
 #include "trainer/node/exploration.hpp"
 #include "trainer/node/live_link.hpp"
 #include "trainer/node/live_tracker.hpp"
+#include "trainer/node/recording.hpp"
 #include "trainer/node/round_search.hpp"
 #include "trainer/node/run_files.hpp"
+#include "trainer/node/search_model.hpp"
 #include "trainer/optimizer/optimizer.hpp"
 
 namespace fuzzyrl::trainer {
@@ -113,6 +115,47 @@ void check_config(const TrainerNodeConfig& c) {
   if (c.dds.domain < 0 || c.dds.domain > 232) throw std::invalid_argument("domain must be in 0..232, got " + std::to_string(c.dds.domain));
 }
 
+// The live goal after the search (live.until_success > 0): whether the active version
+// held the goal in its newest until_success live episodes; summary "live_goal".
+nlohmann::json judge_live_goal(const TrainerNodeConfig& cfg, Deployment& deploy, RunFiles& run, int rounds_done) {
+  auto live_goal_streak = [&]() { return deploy.active_live().value_or(LiveTracker::Stats{}).success_streak; };
+  // The search time ran out while the active version was on a live streak: its
+  // episodes go on without the search, so the streak is watched to its end (the goal,
+  // or a failed episode) instead of being cut off mid-run (seen in a full demo: 3 held
+  // in a row at the time bound, then 5 of 5 after). Nothing is searched or published
+  // meanwhile. Bounded: at most N - streak more episodes, within live.wait_s.
+  bool met_after_search_time = false;
+  if (const int streak = live_goal_streak(); !g_stop && streak > 0 && streak < cfg.live.until_success) {
+    run.event("phase", {{"phase", "finish_live_streak"}, {"version", deploy.active()->version}, {"streak", streak},
+                        {"episodes", cfg.live.until_success}});
+    run.say("trainer: search time is up with v" + std::to_string(deploy.active()->version) + " on a streak of " +
+            std::to_string(streak) + " held episodes; watching it to the end of its streak (at most " +
+            num(cfg.live.wait_s) + " s)");
+    dds::wait_for(
+        [&] {
+          const int now = live_goal_streak();
+          return g_stop || now == 0 || now >= cfg.live.until_success;  // a failed episode resets it to 0
+        },
+        std::chrono::duration<double>(cfg.live.wait_s));
+    met_after_search_time = live_goal_streak() >= cfg.live.until_success;
+  }
+  const int streak = live_goal_streak();
+  const bool met = streak >= cfg.live.until_success;
+  const nlohmann::json live_goal{{"episodes", cfg.live.until_success}, {"met", met}, {"streak", streak},
+               {"version", deploy.active() ? nlohmann::json(deploy.active()->version) : nlohmann::json(nullptr)},
+               {"extra_rounds", std::max(0, rounds_done - cfg.search.rounds)},
+               {"met_after_search_time", met_after_search_time}};
+  run.event("live_goal", live_goal);
+  run.say(std::string("trainer: ") +
+          (met ? "v" + std::to_string(deploy.active()->version) + " held the goal in its last " + std::to_string(streak) +
+                     " live episodes"
+               : "the goal was not held in " + std::to_string(cfg.live.until_success) +
+                     " live episodes in a row within the search time (active version's streak " +
+                     std::to_string(streak) + ")") +
+          " after " + std::to_string(rounds_done) + " rounds");
+  return live_goal;
+}
+
 }  // namespace
 
 SearchMethod parse_search_method(const std::string& name) {
@@ -143,114 +186,27 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   LiveLink* const link = deploy.link();  // null offline
 
   // ---- 1. data ----
-  std::string data_path = run.path("data.csv").string();
-  std::optional<std::uint64_t> explore_version;
-  std::map<std::uint64_t, ObsRecord> all_obs;  // data aggregation: everything recorded
-  std::map<std::uint64_t, ActRecord> all_acts;
-  ObservationBox explore_box;
+  Recording recording(cfg, *plant, run, [] { return g_stop.load(); });
+  const std::string data_path = run.path("data.csv").string();
   if (cfg.data.record_seconds > 0) {
-    policy::Policy explore = exploration_policy(cfg.plant, cfg.data.exploration, cfg.seed, 0);
-    run.event("phase", {{"phase", "explore"}});
-    // Recording starts before the swap so no transition of the new version is missed;
-    // only actions tagged with the exploration version are kept.
-    link->set_recording(true);
-    const std::string outcome = deploy.publish(explore, {{"method", "exploration"}, {"seed", cfg.seed},
-                                                  {"exploration", exploration_name(cfg.data.exploration)},
-                                                  {"note", exploration_note(cfg.data.exploration)}});
-    if (outcome != "live") throw std::runtime_error("the exploration policy did not go live: " + outcome);
-    explore_version = deploy.active()->version;
-    run.say("trainer: recording " + num(cfg.data.record_seconds) + " s of exploration from the topics");
-    run.event("phase", {{"phase", "record"}, {"seconds", cfg.data.record_seconds}});
-    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(cfg.data.record_seconds));
-    auto last_report = Clock::now();
-    while (Clock::now() < until && !g_stop) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      if (Clock::now() - last_report > std::chrono::seconds(5)) {
-        last_report = Clock::now();
-        run.event("recording", {{"observations", link->observations()}});
-      }
-    }
-    link->set_recording(false);
-    if (g_stop) throw std::runtime_error("stopped");
-    std::map<std::uint64_t, ObsRecord> obs;
-    std::map<std::uint64_t, ActRecord> acts;
-    link->take(obs, acts);
-    const auto [rows, trajs] = write_transitions(*plant, obs, acts, {*explore_version}, data_path);
-    if (cfg.data.aggregate_every > 0) {
-      // Data aggregation records on through the search; what the exploration saw so
-      // far bounds the states of later rows.
-      all_obs = std::move(obs);
-      all_acts = std::move(acts);
-      explore_box.assign(plant->observation_names().size(), {std::numeric_limits<double>::infinity(),
-                                                             -std::numeric_limits<double>::infinity()});
-      for (const auto& [seq, o] : all_obs) {
-        for (std::size_t j = 0; j < explore_box.size() && j < o.values.size(); ++j) {
-          explore_box[j].first = std::min(explore_box[j].first, o.values[j]);
-          explore_box[j].second = std::max(explore_box[j].second, o.values[j]);
-        }
-      }
-      link->set_recording(true);
-    }
-    run.say("trainer: recorded " + std::to_string(obs.size()) + " observations, " + std::to_string(acts.size()) +
-            " actions -> " + std::to_string(rows) + " transitions in " + std::to_string(trajs) + " trajectories");
-    run.event("recorded", {{"observations", obs.size()}, {"actions", acts.size()}, {"rows", rows}, {"trajectories", trajs}});
-    summary["recorded"] = {{"observations", obs.size()}, {"actions", acts.size()}, {"rows", rows}, {"trajectories", trajs}};
+    summary["recorded"] = recording.record(deploy, data_path);
   } else {
     std::error_code ec;
     fs::copy_file(cfg.data.path, data_path, fs::copy_options::overwrite_existing, ec);
     if (ec) throw std::runtime_error("data '" + cfg.data.path + "': cannot copy into the run folder: " + ec.message());
   }
-  plants::Dataset data = plants::read_dataset(data_path);
-  check_dataset(data, cfg.plant, data_path);
-  summary["data"] = {{"path", data_path}, {"rows", data.rows}, {"source", cfg.data.path.empty() ? "recorded" : cfg.data.path}};
+  const std::optional<std::uint64_t>& explore_version = recording.exploration_version();
 
   // ---- 2. world model ----
-  run.event("phase", {{"phase", "model"}});
-  ModelTrainConfig mc = default_train_config(cfg.plant);
-  mc.seed = cfg.seed;
-  mc.threads = cfg.threads;
-  if (cfg.model.epochs > 0) mc.net.max_epochs = cfg.model.epochs;
-  if (cfg.model.patience > 0) mc.net.patience = cfg.model.patience;
-  run.say("trainer: training the world model on " + std::to_string(data.rows) + " rows (max " +
-          std::to_string(mc.net.max_epochs) + " epochs)");
-  const double t_model = run.elapsed();
-  std::shared_ptr<const WorldModel> model =
-      train_world_model(data, data_path, mc, [&](const std::string& line) { run.say("trainer: model: " + line); });
-  std::string model_path = run.path("model.json").string();
-  save_world_model(*model, model_path);
-  const nlohmann::json model_eval = evaluate_world_model(*model, data);
-  run.event("model", {{"seconds", run.elapsed() - t_model}, {"path", model_path}});
-  summary["model"] = {{"path", model_path}, {"seconds", run.elapsed() - t_model}, {"evaluation", model_eval}};
+  SearchModel model(cfg, spec, run, data_path);
+  summary["data"] = {{"path", data_path}, {"rows", model.data().rows}, {"source", cfg.data.path.empty() ? "recorded" : cfg.data.path}};
+  summary["model"] = model.summary();
   if (g_stop) throw std::runtime_error("stopped");
 
   // ---- 3. search ----
-  FitnessSetup fs_setup;
-  fs_setup.plant = cfg.plant;
-  fs_setup.n_states = cfg.fitness.n_states;
-  fs_setup.horizon = cfg.fitness.horizon;
-  fs_setup.gamma = cfg.fitness.gamma;
-  fs_setup.seed = cfg.seed;
-  fs_setup.threads = cfg.threads;
-  fs_setup.failure_penalty = cfg.fitness.failure_penalty;
-  fs_setup.goal_shaping = cfg.fitness.goal_shaping;
   const bool from_data_rows = plants::plant_info(cfg.plant).evaluation_starts == plants::StartStates::kDatasetRows;
-  if (from_data_rows) {
-    fs_setup.data_path = data_path;  // the IB's start states
-    fs_setup.ib_starts = cfg.fitness.ib_starts;
-    fs_setup.ib_setpoint = cfg.fitness.ib_setpoint;
-  }
-  // The search's fitness, over the ranks of an MPI job when there is one.
-  auto engine = distributed::make_search_engine(fs_setup, model);
-  std::uint64_t pruned_by_earlier_engines = 0;  // engines of the models retrained away
-  distributed::RankStats ranks_of_earlier_engines;  // the same for their rank figures
-  const ResolvedSetup resolved = resolve(fs_setup);
-  auto model_fitness = [&](const policy::Policy& p) {
-    const auto c = policy::CompiledPolicy::compile(p, spec);
-    const policy::CompiledPolicy* ptr = &c;
-    FitnessResult r;
-    engine->evaluate(std::span<const policy::CompiledPolicy* const>(&ptr, 1), std::span<FitnessResult>(&r, 1));
-    return r.fitness;
-  };
+  const ResolvedSetup& resolved = model.resolved();
+  auto model_fitness = [&](const policy::Policy& p) { return model.fitness(p); };
   double active_fitness = -std::numeric_limits<double>::infinity();
   if (deploy.active()) {
     active_fitness = model_fitness(*deploy.active());
@@ -260,29 +216,24 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
 
   std::ofstream curve(run.path("curve.csv"), std::ios::trunc);
   curve << "round,iteration,evaluations,seconds,best,mean\n";
-  auto score = [&](std::span<const policy::CompiledPolicy* const> ps, std::span<double> f, bool with_floors) {
-    std::vector<FitnessResult> r(ps.size());
-    engine->evaluate(ps, r, with_floors ? std::vector<double>(f.begin(), f.end()) : std::vector<double>{});
-    for (std::size_t i = 0; i < ps.size(); ++i) f[i] = r[i].fitness;
-  };
   const PolicyBatchFitness batch = [&](std::span<const policy::CompiledPolicy* const> ps, std::span<double> f) {
-    score(ps, f, false);
+    model.score(ps, f, false);
   };
   // FPSRL's swarm hands each particle's personal best in f on entry (pso.hpp): the
   // engine stops a rollout that can no longer beat it (exact, the swarm moves the same).
   const PolicyBatchFitness swarm_batch = [&](std::span<const policy::CompiledPolicy* const> ps, std::span<double> f) {
-    score(ps, f, cfg.search.fpsrl.prune);
+    model.score(ps, f, cfg.search.fpsrl.prune);
   };
   const std::string fitness_text = "F~ over " + std::to_string(resolved.n_states) +
                                    (from_data_rows ? " start states (" + std::string(ib_starts_name(cfg.fitness.ib_starts)) + ")" : std::string(" start states")) +
                                    ", horizon " + std::to_string(resolved.horizon) + ", gamma " + num(resolved.gamma);
-  const SearchInputs inputs{cfg, spec, data, batch, swarm_batch, run, fitness_text};
+  const SearchInputs inputs{cfg, spec, model.data(), batch, swarm_batch, run, fitness_text};
   const std::unique_ptr<RoundSearch> search = cfg.search.method == SearchMethod::kFgprl ? make_fgprl_rounds(inputs) : make_fpsrl_rounds(inputs);
   std::uint64_t evaluations = 0;
   // What every published search result records, whatever the method: the round, the
   // budget so far, data, model, fitness set-up and the policy it replaces.
   const nlohmann::json model_states = [&] {
-    FitnessSetup scored = fs_setup;
+    FitnessSetup scored = model.setup();
     scored.n_states = resolved.n_states;
     return state_set_json(scored);
   }();
@@ -294,9 +245,9 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     if (cfg.fitness.failure_penalty > 0) fitness["failure_penalty"] = cfg.fitness.failure_penalty;
     if (cfg.fitness.goal_shaping > 0) fitness["goal_shaping"] = cfg.fitness.goal_shaping;
     return nlohmann::json{{"method", search_method_name(cfg.search.method)}, {"optimizer", optimizer_name(cfg.search.optimizer)}, {"seed", cfg.seed}, {"round", round}, {"evaluations", evaluations},
-                          {"model_fitness", search->best_fitness()}, {"model_states", model_states}, {"data", data_path},
-                          {"data_rows", data.rows},
-                          {"data_fingerprint", std::to_string(dataset_fingerprint(data))}, {"model", model_path},
+                          {"model_fitness", search->best_fitness()}, {"model_states", model_states}, {"data", model.data_path()},
+                          {"data_rows", model.data().rows},
+                          {"data_fingerprint", std::to_string(dataset_fingerprint(model.data()))}, {"model", model.model_path()},
                           {"fitness", fitness},
                           {"previous_version", deploy.active() ? nlohmann::json(deploy.active()->version) : nlohmann::json(nullptr)},
                           {"previous_model_fitness", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}};
@@ -305,7 +256,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   // stays where the last search result set it, so the search does not republish what
   // a reinstatement just replaced.
   auto reinstate_context = [&] {
-    return nlohmann::json{{"evaluations", evaluations}, {"data", data_path}, {"model", model_path}};
+    return nlohmann::json{{"evaluations", evaluations}, {"data", model.data_path()}, {"model", model.model_path()}};
   };
   // Data aggregation (beyond the paper): every `aggregate_every` rounds the transitions
   // recorded under the exploration and every searched version (inside the exploration's
@@ -314,40 +265,19 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   nlohmann::json aggregations = nlohmann::json::array();
   auto maybe_aggregate = [&](int round) {
     if (!link || cfg.data.aggregate_every <= 0 || !explore_version || (round + 1) % cfg.data.aggregate_every != 0 || g_stop) return;
-    std::map<std::uint64_t, ObsRecord> obs;
-    std::map<std::uint64_t, ActRecord> acts;
-    link->take(obs, acts);
-    all_obs.merge(obs);
-    all_acts.merge(acts);
-    std::set<std::uint64_t> versions{*explore_version};
-    for (const auto& [version, origin] : deploy.lineage()) versions.insert(version);
     const std::string path = run.path("data_r" + std::to_string(round + 1) + ".csv").string();
-    const auto [rows, trajs] = write_transitions(*plant, all_obs, all_acts, versions, path, &explore_box);
-    plants::Dataset aggregated = plants::read_dataset(path);
-    check_dataset(aggregated, cfg.plant, path);
-    const double t0 = run.elapsed();
-    std::shared_ptr<const WorldModel> retrained =
-        train_world_model(aggregated, path, mc, [&](const std::string& line) { run.say("trainer: model: " + line); });
-    const std::string retrained_path = run.path("model_r" + std::to_string(round + 1) + ".json").string();
-    save_world_model(*retrained, retrained_path);
-    data = std::move(aggregated);
-    data_path = path;
-    model = std::move(retrained);
-    model_path = retrained_path;
-    pruned_by_earlier_engines += engine->pruned_evaluations();
-    ranks_of_earlier_engines += engine->rank_stats();
-    engine.reset();  // its workers' engines go before the new ones come
-    engine = distributed::make_search_engine(fs_setup, model);
+    const auto [rows, trajs] = recording.aggregated(deploy, path);
+    const double model_seconds = model.retrain(path, run.path("model_r" + std::to_string(round + 1) + ".json").string());
     const double old_best = search->best_fitness();
     search->rescore(model_fitness);
     if (deploy.active() && !deploy.is_exploration(deploy.active()->version)) active_fitness = model_fitness(*deploy.active());
     aggregations.push_back({{"round", round + 1}, {"rows", rows}, {"trajectories", trajs}, {"data", path},
-                            {"model", model_path}, {"model_seconds", run.elapsed() - t0},
+                            {"model", model.model_path()}, {"model_seconds", model_seconds},
                             {"best_model_fitness_before", old_best}, {"best_model_fitness_after", search->best_fitness()},
                             {"active_model_fitness_after", std::isfinite(active_fitness) ? nlohmann::json(active_fitness) : nlohmann::json(nullptr)}});
     run.event("aggregated", aggregations.back());
     run.say("trainer: aggregated " + std::to_string(rows) + " transitions (exploration and deployed versions), model "
-            "retrained in " + num(run.elapsed() - t0) + " s; best F~ " + num(old_best) + " -> " + num(search->best_fitness()));
+            "retrained in " + num(model_seconds) + " s; best F~ " + num(old_best) + " -> " + num(search->best_fitness()));
   };
   const double t_search = run.elapsed();
   int rounds_done = 0;
@@ -428,43 +358,7 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
     }
   }
   curve.close();
-  if (cfg.live.until_success > 0) {
-    // The search time ran out while the active version was on a live streak: its
-    // episodes go on without the search, so the streak is watched to its end (the goal,
-    // or a failed episode) instead of being cut off mid-run (seen in a full demo: 3 held
-    // in a row at the time bound, then 5 of 5 after). Nothing is searched or published
-    // meanwhile. Bounded: at most N - streak more episodes, within live.wait_s.
-    bool met_after_search_time = false;
-    if (const int streak = live_goal_streak(); !g_stop && streak > 0 && streak < cfg.live.until_success) {
-      run.event("phase", {{"phase", "finish_live_streak"}, {"version", deploy.active()->version}, {"streak", streak},
-                          {"episodes", cfg.live.until_success}});
-      run.say("trainer: search time is up with v" + std::to_string(deploy.active()->version) + " on a streak of " +
-              std::to_string(streak) + " held episodes; watching it to the end of its streak (at most " +
-              num(cfg.live.wait_s) + " s)");
-      dds::wait_for(
-          [&] {
-            const int now = live_goal_streak();
-            return g_stop || now == 0 || now >= cfg.live.until_success;  // a failed episode resets it to 0
-          },
-          std::chrono::duration<double>(cfg.live.wait_s));
-      met_after_search_time = live_goal_streak() >= cfg.live.until_success;
-    }
-    const int streak = live_goal_streak();
-    const bool met = streak >= cfg.live.until_success;
-    const nlohmann::json live_goal{{"episodes", cfg.live.until_success}, {"met", met}, {"streak", streak},
-                 {"version", deploy.active() ? nlohmann::json(deploy.active()->version) : nlohmann::json(nullptr)},
-                 {"extra_rounds", std::max(0, rounds_done - cfg.search.rounds)},
-                 {"met_after_search_time", met_after_search_time}};
-    run.event("live_goal", live_goal);
-    run.say(std::string("trainer: ") +
-            (met ? "v" + std::to_string(deploy.active()->version) + " held the goal in its last " + std::to_string(streak) +
-                       " live episodes"
-                 : "the goal was not held in " + std::to_string(cfg.live.until_success) +
-                       " live episodes in a row within the search time (active version's streak " +
-                       std::to_string(streak) + ")") +
-            " after " + std::to_string(rounds_done) + " rounds");
-    summary["live_goal"] = live_goal;
-  }
+  if (cfg.live.until_success > 0) summary["live_goal"] = judge_live_goal(cfg, deploy, run, rounds_done);
 
   // The last search result has had no live episodes yet: watch it (bounded), then
   // the same check once more.
@@ -494,10 +388,8 @@ nlohmann::json run_trainer(const TrainerNodeConfig& cfg, const TrainerLog& log) 
   std::ofstream(run.path("front.json")) << nlohmann::json{{"format", "fuzzyrl.front"}, {"format_version", 1}, {"plant", cfg.plant}, {"method", search_method_name(cfg.search.method)}, {"points", front}}.dump(2) << "\n";
   summary["published"] = deploy.published();
   summary["evaluations"] = evaluations;
-  summary["pruned_evaluations"] = pruned_by_earlier_engines + engine->pruned_evaluations();
-  distributed::RankStats ranks = ranks_of_earlier_engines;
-  ranks += engine->rank_stats();
-  ranks.add_to_summary(summary);
+  summary["pruned_evaluations"] = model.pruned_evaluations();
+  model.rank_stats().add_to_summary(summary);
   summary["rounds"] = rounds_done;
   search->summarize(summary);
   summary["search_seconds"] = run.elapsed() - t_search;
