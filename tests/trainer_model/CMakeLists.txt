@@ -11,7 +11,7 @@ if(TARGET fuzzyrl::trainer)
   # `fuzzyrl model train|eval`, `evaluate`, `compare` and `paper` as real processes.
   if(TARGET fuzzyrl)
     add_executable(trainer_model_cli_tests ib_model_cli_test.cpp compare_cli_test.cpp paper_cli_test.cpp
-                                           equations_cli_test.cpp)
+                                           model_cli_test.cpp)
     fuzzyrl_warnings(trainer_model_cli_tests)
     target_compile_definitions(trainer_model_cli_tests PRIVATE
                                FUZZYRL_SWINGUP_POLICY="${PROJECT_SOURCE_DIR}/hil/scenarios/policies/cartpole_swingup.json")

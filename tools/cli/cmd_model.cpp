@@ -29,6 +29,8 @@ struct TrainOptions {
   int threads = 0;
   std::string hidden;          // "32,32"; empty => the plant's default
   std::string cartpole_nets = "joint";
+  std::string cartpole_reward = "exact";
+  double support_margin = 0.1;
   bool json = false;
 };
 
@@ -86,6 +88,12 @@ void run_train(const TrainOptions& o) {
     throw UserError("--cartpole-networks: '" + o.cartpole_nets + "' is neither joint nor separate");
   }
   config.cartpole_joint = o.cartpole_nets == "joint";
+  try {
+    config.cartpole_reward = trainer::cartpole_reward_from_name(o.cartpole_reward);
+  } catch (const std::runtime_error& e) {
+    throw UserError(std::string("--cartpole-reward: ") + e.what());
+  }
+  config.support_margin = o.support_margin;
   try {
     trainer::check_dataset(data, o.plant, o.data);
   } catch (const std::runtime_error& e) {
@@ -175,6 +183,14 @@ const Registrar kRegistrar{"model", [](CLI::App& app) {
   train->add_option("--hidden", t->hidden, "Hidden layer widths, e.g. 32,32 (default: the plant's, cart-pole 32,32, IB 64,64)");
   train->add_option("--cartpole-networks", t->cartpole_nets,
                     "Cart-pole state-change networks: joint (default, one network with 4 outputs) or separate (the paper's 4)");
+  train->add_option("--cartpole-reward", t->cartpole_reward,
+                    "Cart-pole model's reward: exact (default: the goal test on the predicted state), goal_gated, or "
+                    "goal_network (the paper's: the learned goal probability; exploitable, docs/RESULTS.md)")
+      ->capture_default_str();
+  train->add_option("--support-margin", t->support_margin,
+                    "Cart-pole: a state this share of the data's range beyond it ends the rollout (absorbed); < 0: no "
+                    "support box (the paper's model)")
+      ->capture_default_str();
   train->add_flag("--json", t->json, "Print one JSON object (the training record)");
   train->callback([t] { run_train(*t); });
 

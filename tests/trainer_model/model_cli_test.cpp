@@ -1,5 +1,6 @@
-// `fuzzyrl model equations` as a real process: the file it writes is a model every
-// --model command reads, and a search on it is scored as on the real plant.
+// `fuzzyrl model equations|train` as real processes: the equations file is a model every
+// --model command reads, scored as the real plant; training takes the cart-pole
+// model's reward and support box as options.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -9,14 +10,14 @@
 namespace fuzzyrl::testing {
 namespace {
 
-class ModelEquationsCli : public CliProcessTest {
+class ModelCli : public CliProcessTest {
  protected:
-  ModelEquationsCli() : CliProcessTest("fuzzyrl_model_equations_cli") {}
+  ModelCli() : CliProcessTest("fuzzyrl_model_cli") {}
 };
 
 // evaluate on the equations model and on the real plant: the same start states give the
 // same penalty; fpsrl searches on it; bad options are refused naming them.
-TEST_F(ModelEquationsCli, ItsFileScoresAPolicyAsTheRealPlantDoes) {
+TEST_F(ModelCli, ItsFileScoresAPolicyAsTheRealPlantDoes) {
   CliResult r = run("model equations --plant cartpole --out " + path("eq.json") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["substeps"], 10);
@@ -44,6 +45,23 @@ TEST_F(ModelEquationsCli, ItsFileScoresAPolicyAsTheRealPlantDoes) {
   r = run("model equations --plant ib --out " + path("bad.json"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--plant"), std::string::npos) << r.err;
+}
+
+// The paper's model (the learned goal probability as the reward, no support box) is two
+// options of `model train`; they land in the file's "options", and a wrong name is refused.
+TEST_F(ModelCli, TrainTakesTheCartpoleRewardAndSupportBox) {
+  CliResult r = run("dataset --plant cartpole --trajectories 10 --steps 40 --out " + path("cp.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run("model train --plant cartpole --data " + path("cp.csv") + " --epochs 3 --threads 1 --out " + path("gn.json") +
+          " --cartpole-reward goal_network --support-margin -1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto file = nlohmann::json::parse(test_support::read_file(path("gn.json")));
+  EXPECT_EQ(file["options"]["reward"], "goal_network");
+  EXPECT_FALSE(file["options"].contains("support")) << file["options"].dump();
+  r = run("model train --plant cartpole --data " + path("cp.csv") + " --epochs 3 --threads 1 --out " + path("bad.json") +
+          " --cartpole-reward probability");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--cartpole-reward"), std::string::npos) << r.err;
 }
 
 }  // namespace
