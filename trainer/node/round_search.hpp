@@ -23,6 +23,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "plants/dataset/dataset.hpp"
 #include "rt_controller/policy/policy.hpp"

@@ -8,13 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <map>
 #include <memory>
-#include <set>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include "idl/dds_endpoints.hpp"
@@ -22,12 +18,10 @@
 #include "plants/plant.hpp"
 #include "plants/registry.hpp"
 #include "rt_controller/policy/compiled_policy.hpp"
-#include "trainer/distributed/distributed_engine.hpp"
 #include "trainer/fitness/fitness.hpp"
 #include "trainer/fitness/state_set.hpp"
 #include "trainer/model/world_model.hpp"
 #include "trainer/node/deployment.hpp"
-#include "trainer/node/exploration.hpp"
 #include "trainer/node/live_link.hpp"
 #include "trainer/node/live_tracker.hpp"
 #include "trainer/node/recording.hpp"
@@ -40,7 +34,6 @@ namespace fuzzyrl::trainer {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 std::atomic<bool> g_stop{false};
 

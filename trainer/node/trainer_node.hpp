@@ -2,14 +2,19 @@
 // The trainer node (issue 9): learns policies from plant data and hot-swaps the
 // better ones into a running controller over DDS.
 //
-//   1. data: a data set file (--data; the only way for the IB, whose data must hold
-//      the full latent state), or recorded live (cart-pole): the node publishes the
-//      exploration policy (exploration.hpp) on fuzzyrl/policy, waits until the
-//      controller's status reports it active, then pairs observation k, the action
-//      answering k (computed by that policy version, not HOLD) and observation k + 1
-//      of the same episode into one transition, for `data.record_seconds`. Written as
-//      data.csv in the format of `fuzzyrl dataset` (plants/dataset/dataset.hpp).
-//   2. world model: train_world_model() on the data -> model.json.
+// Each phase is a unit with its own state; run_trainer() runs them in turn.
+//   0. discover (deployment.hpp): the controller, what it runs; later the publishing
+//      and live selection.
+//   1. data (recording.hpp): a data set file (--data; the only way for the IB, whose
+//      data must hold the full latent state), or recorded live (cart-pole, mountain
+//      car): the node publishes the exploration policy (exploration.hpp) on
+//      fuzzyrl/policy, waits until the controller's status reports it active, then
+//      pairs observation k, the action answering k (computed by that policy version,
+//      not HOLD) and observation k + 1 of the same episode into one transition, for
+//      `data.record_seconds`. Written as data.csv in the format of `fuzzyrl dataset`
+//      (plants/dataset/dataset.hpp).
+//   2. world model (search_model.hpp): train_world_model() on the data -> model.json,
+//      and the search's fitness engine on it.
 //   3. search: rounds of a RoundSearch (round_search.hpp): FPSRL (trainer/fpsrl),
 //      each round continuing the search of its lineage (`search.fpsrl.lineages`
 //      independent searches take the rounds in turn; the best of all is the
