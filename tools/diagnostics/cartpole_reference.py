@@ -9,6 +9,9 @@ Bullet, vectorised with numpy so that a search takes minutes:
   pso    the FPSRL policy class (our bounds, 4 mirrored or N plain rules) searched by
          the same constricted ring PSO as trainer/pso, but with the true dynamics as
          fitness: whether the world model or the search limits FPSRL.
+  clone  the hand controller's actions on the states it visits, fitted into the FPSRL
+         class by CMA-ES on the squared action error (behaviour cloning), then scored:
+         whether the class can express the controller that reaches the paper's level.
 
 The start states are drawn like the paper's ([-pi, pi] x 0 x [-0.5, 0.5] x 0) from
 numpy's generator (seed 1 train, seed 2 test), not the C++ sets, so the figures are
@@ -17,6 +20,7 @@ every step outside |theta| < 0.5, |rho| < 0.5, averaged over the states.
 
   /usr/bin/python3 tools/diagnostics/cartpole_reference.py hand --trials 200
   /usr/bin/python3 tools/diagnostics/cartpole_reference.py pso --rules 4 --mirror --particles 50 --iterations 200
+  /usr/bin/python3 tools/diagnostics/cartpole_reference.py clone --rules 4 --mirror --restarts 2
 """
 import argparse
 import time
@@ -175,6 +179,80 @@ def run_pso(args):
     print(f"best training penalty {pf.min():.2f} after {args.iterations * n} evaluations, test penalty {test_pen:.2f}")
 
 
+# ---- clone: the hand controller fitted into the FPSRL class ----
+# The gains `hand --trials 200 --seed 0` finds (training penalty 43.16, test 41.02).
+HAND_GAINS = [9.594, 19.36, 18.88, 0.925, 0.662]
+
+
+def cmaes(f, z0, sigma, lam, generations, seed):
+    """Minimises f over the unit box (samples clipped into it); f maps (lam, n) -> (lam,).
+    Plain (mu/mu_w, lam) CMA-ES with rank-one and rank-mu updates; returns (z, f(z))."""
+    rng = np.random.default_rng(seed)
+    n, mu = len(z0), lam // 2
+    w = np.log(mu + 0.5) - np.log(np.arange(1, mu + 1))
+    w /= w.sum()
+    mueff = 1.0 / (w ** 2).sum()
+    cc = (4 + mueff / n) / (n + 4 + 2 * mueff / n)
+    cs = (mueff + 2) / (n + mueff + 5)
+    c1 = 2 / ((n + 1.3) ** 2 + mueff)
+    cmu = min(1 - c1, 2 * (mueff - 2 + 1 / mueff) / ((n + 2) ** 2 + mueff))
+    damps = 1 + 2 * max(0.0, np.sqrt((mueff - 1) / (n + 1)) - 1) + cs
+    chi_n = np.sqrt(n) * (1 - 1 / (4 * n) + 1 / (21 * n * n))
+    m, cov, ps, pc = np.array(z0, float), np.eye(n), np.zeros(n), np.zeros(n)
+    best, best_z = np.inf, m.copy()
+    for g in range(generations):
+        d2, b = np.linalg.eigh(cov)
+        d = np.sqrt(np.maximum(d2, 1e-20))
+        z = np.clip(m + sigma * (rng.standard_normal((lam, n)) * d @ b.T), 0.0, 1.0)
+        fz = f(z)
+        order = np.argsort(fz)
+        if fz[order[0]] < best:
+            best, best_z = fz[order[0]], z[order[0]].copy()
+        y = (z[order[:mu]] - m) / sigma
+        y_mean = w @ y
+        m = m + sigma * y_mean
+        ps = (1 - cs) * ps + np.sqrt(cs * (2 - cs) * mueff) * (b @ np.diag(1 / d) @ b.T) @ y_mean
+        h_sigma = np.linalg.norm(ps) / np.sqrt(1 - (1 - cs) ** (2 * (g + 1))) < (1.4 + 2 / (n + 1)) * chi_n
+        pc = (1 - cc) * pc + h_sigma * np.sqrt(cc * (2 - cc) * mueff) * y_mean
+        cov = (1 - c1 - cmu) * cov + c1 * np.outer(pc, pc) + cmu * (y.T * w) @ y
+        sigma *= np.exp(cs / damps * (np.linalg.norm(ps) / chi_n - 1))
+    return best_z, best
+
+
+def run_clone(args):
+    base = args.rules // 2 if args.mirror else args.rules
+    train, test = start_states(100, 1), start_states(100, 2)
+    hand = hand_controller(np.array(HAND_GAINS))
+    print(f"hand controller: training penalty {penalty(hand, train):.2f}, test {penalty(hand, test):.2f}")
+    visited, actions = [], []
+    x = [s.copy() for s in train]
+    for _ in range(args.steps):  # the states the hand controller visits, and its forces there
+        u = np.clip(hand(x), -30.0, 30.0)
+        visited.append(np.stack(x, -1))
+        actions.append(u / 30.0)
+        x = step(x, u)
+    states, target = np.concatenate(visited), np.concatenate(actions)
+    columns = [states[:, k][None, :] for k in range(4)]
+    lo, hi = bounds(base)
+
+    def action_error(z):
+        forces = fuzzy_controller(lo + z * (hi - lo), base, args.mirror)([np.repeat(c, len(z), 0) for c in columns])
+        return ((forces / 30.0 - target[None, :]) ** 2).mean(-1)
+
+    def class_penalty(z, states_):
+        X = (lo + z * (hi - lo))[None, :]
+        return penalty(fuzzy_controller(X, base, args.mirror), [s[None, :] for s in states_])[0]
+
+    rng = np.random.default_rng(args.seed)
+    t0 = time.time()
+    for restart in range(args.restarts):
+        z, err = cmaes(action_error, rng.uniform(0.2, 0.8, len(lo)), 0.3, 24, args.generations,
+                       args.seed * 100 + restart)
+        print(f"restart {restart}: {len(states)} states, RMS action error {np.sqrt(err):.3f} of the force range, "
+              f"penalty training {class_penalty(z, train):.2f}, test {class_penalty(z, test):.2f}, "
+              f"{time.time() - t0:.0f} s", flush=True)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="what", required=True)
@@ -187,8 +265,15 @@ def main():
     s.add_argument("--particles", type=int, default=50)
     s.add_argument("--iterations", type=int, default=200)
     s.add_argument("--seed", type=int, default=7)
+    c = sub.add_parser("clone", help="the hand controller fitted into the FPSRL class, then scored")
+    c.add_argument("--rules", type=int, default=4)
+    c.add_argument("--mirror", action="store_true")
+    c.add_argument("--steps", type=int, default=300, help="steps of the hand controller's rollouts to fit")
+    c.add_argument("--restarts", type=int, default=2)
+    c.add_argument("--generations", type=int, default=400, help="CMA-ES generations (population 24) per restart")
+    c.add_argument("--seed", type=int, default=1)
     args = p.parse_args()
-    run_hand(args) if args.what == "hand" else run_pso(args)
+    {"hand": run_hand, "pso": run_pso, "clone": run_clone}[args.what](args)
 
 
 if __name__ == "__main__":
