@@ -24,16 +24,20 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 def load(path):
     runs, baselines = [], []
-    with open(path) as f:
-        for number, line in enumerate(f, 1):
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError as e:
-                sys.exit(f"{path}:{number}: not JSON: {e}")
-            (baselines if "baseline" in record else runs).append(record)
+    try:
+        with open(path) as f:
+            lines = list(f)
+    except OSError as e:
+        sys.exit(f"{path}: {e.strerror}")
+    for number, line in enumerate(lines, 1):
+        line = line.strip()
+        if not line:
+            continue
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError as e:
+            sys.exit(f"{path}:{number}: not JSON: {e}")
+        (baselines if "baseline" in record else runs).append(record)
     if not runs:
         sys.exit(f"{path}: no runs")
     return runs, baselines

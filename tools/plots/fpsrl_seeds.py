@@ -4,8 +4,7 @@ of the model and real penalty and of the share of test states held, and how many
 reach a reference penalty on the real plant) and, with --png, a plot of every run.
 
 Inputs, each LABEL=RUNS.jsonl: JSON lines as tools/plots/fpsrl_runs.py writes them (one
-`fuzzyrl fpsrl --json` summary per run plus "seed"); lines without "real_fitness"
-(baselines) are skipped. One file per set-up (optimizer, structure, budget):
+`fuzzyrl fpsrl --json` summary per run plus "seed"); baseline lines are skipped. One file per set-up (optimizer, structure, budget):
   /usr/bin/python3 tools/plots/fpsrl_runs.py --fuzzyrl build/bin/fuzzyrl --plant cartpole \\
       --model cp_equations5.json --data cp.csv --rules 4 --seeds 1-10 --out r4m_pso_1e5.jsonl \\
       -- --mirror --particles 100 --iterations 1000 --evaluations 100000
@@ -14,9 +13,12 @@ Inputs, each LABEL=RUNS.jsonl: JSON lines as tools/plots/fpsrl_runs.py writes th
 Run with /usr/bin/python3 (the one with matplotlib).
 """
 import argparse
-import json
+import os
 import statistics
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fpsrl_penalty  # noqa: E402
 
 
 def labelled(text):
@@ -27,27 +29,11 @@ def labelled(text):
 
 
 def load_runs(path):
-    runs = []
-    try:
-        with open(path) as f:
-            for number, line in enumerate(f, 1):
-                line = line.strip()
-                if not line:
-                    continue
-                try:
-                    record = json.loads(line)
-                except json.JSONDecodeError as e:
-                    sys.exit(f"{path}:{number}: not JSON: {e}")
-                if "real_fitness" not in record:
-                    continue
-                for field in ("model_fitness", "real_success_rate"):
-                    if field not in record:
-                        sys.exit(f"{path}:{number}: no field '{field}'")
-                runs.append(record)
-    except OSError as e:
-        sys.exit(f"{path}: {e.strerror}")
-    if not runs:
-        sys.exit(f"{path}: no runs")
+    runs, _ = fpsrl_penalty.load(path)  # the same JSON-lines reader; baselines skipped
+    for record in runs:
+        for field in ("model_fitness", "real_fitness", "real_success_rate"):
+            if field not in record:
+                sys.exit(f"{path}: a run (seed {record.get('seed', '?')}) has no field '{field}'")
     return sorted(runs, key=lambda r: r.get("seed", 0))
 
 
