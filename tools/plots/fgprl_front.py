@@ -17,6 +17,7 @@ Run with /usr/bin/python3 (the one with matplotlib):
 """
 import argparse
 import json
+import os
 import statistics
 import sys
 
@@ -24,6 +25,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fpsrl_penalty  # noqa: E402
 
 
 def load_front(path):
@@ -40,19 +44,8 @@ def load_front(path):
 
 
 def load_fpsrl(path):
-    runs = []
-    with open(path) as f:
-        for number, line in enumerate(f, 1):
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError as e:
-                sys.exit(f"{path}:{number}: not JSON: {e}")
-            if "baseline" not in record and "complexity" in record:
-                runs.append(record)
-    return runs
+    runs, _ = fpsrl_penalty.load(path)  # the JSON-lines reader of fpsrl_runs.py's files
+    return [r for r in runs if "complexity" in r]
 
 
 def best_at(points, x):

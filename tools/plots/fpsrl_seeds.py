@@ -4,7 +4,8 @@ of the model and real penalty and of the share of test states held, and how many
 reach a reference penalty on the real plant) and, with --png, a plot of every run.
 
 Inputs, each LABEL=RUNS.jsonl: JSON lines as tools/plots/fpsrl_runs.py writes them (one
-`fuzzyrl fpsrl --json` summary per run plus "seed"); baseline lines are skipped. One file per set-up (optimizer, structure, budget):
+`fuzzyrl fpsrl --json` summary per run plus "seed"); baseline lines are skipped. One
+file per set-up (optimizer, structure, budget):
   /usr/bin/python3 tools/plots/fpsrl_runs.py --fuzzyrl build/bin/fuzzyrl --plant cartpole \\
       --model cp_equations5.json --data cp.csv --rules 4 --seeds 1-10 --out r4m_pso_1e5.jsonl \\
       -- --mirror --particles 100 --iterations 1000 --evaluations 100000
@@ -18,14 +19,9 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import fpsrl_penalty  # noqa: E402
-
-
-def labelled(text):
-    label, sep, path = text.rpartition("=")  # the last "=": a label may hold one
-    if not sep or not label or not path:
-        raise argparse.ArgumentTypeError(f"'{text}' is not LABEL=RUNS.jsonl")
-    return label, path
+import fpsrl_penalty  # noqa: E402  (it selects matplotlib's Agg backend)
+import matplotlib.pyplot as plt  # noqa: E402
+from search_curves import labelled  # noqa: E402  (LABEL=FILE, split at the last '=')
 
 
 def load_runs(path):
@@ -64,11 +60,6 @@ def main():
 
     if not args.png:
         return
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     fig, ax = plt.subplots(figsize=(max(6.0, 1.4 * len(sets) + 2.0), 4.5))
     for k, (label, runs) in enumerate(sets):
         model = [-r["model_fitness"] for r in runs]
